@@ -69,6 +69,8 @@ float32 (so a hand-written ``0.3`` comes back as 0.3, not 0.30000001192092896).
 
 from __future__ import annotations
 
+from burnish.scene.errors import SceneError
+
 import math
 
 import numpy as np
@@ -80,6 +82,31 @@ BITANGENT_SIGNS = "primvars:bitangentSigns"  # float[] = glTF TANGENT.w
 TANGENTS_NAME, SIGNS_NAME = "tangents", "bitangentSigns"   # the same without "primvars:"
 EXACT_KEY = "gltf:value"                  # customData key of the exact glTF number(s)
 JSON_KEY = "gltf:json"                    # customData key of glTF JSON kept verbatim (a string)
+
+
+def kept_json(text, where: str) -> dict:
+    """The glTF JSON object kept under :data:`JSON_KEY`; :class:`KeptJsonError` names ``where`` if it is not one.
+
+    The text comes from the stage, so it is untrusted like any asset: not a string, not JSON,
+    or not an object is an error, not a traceback.
+    """
+    import json
+
+    if not isinstance(text, str):
+        raise KeptJsonError(f"{where}: customData {JSON_KEY!r} is a {type(text).__name__}, not a JSON string")
+    try:
+        value = json.loads(text)
+    except (ValueError, RecursionError) as error:
+        reason = getattr(error, "msg", None) or "nested too deeply"
+        raise KeptJsonError(f"{where}: customData {JSON_KEY!r} is not valid JSON ({reason}); remove it or "
+                            "rewrite it with `burnish convert`") from None
+    if not isinstance(value, dict):
+        raise KeptJsonError(f"{where}: customData {JSON_KEY!r} is not a JSON object")
+    return value
+
+
+class KeptJsonError(SceneError):
+    """customData glTF JSON that is not a JSON object (a bad or hostile stage)."""
 
 # ------------------------------------------------------------ texture coordinates
 

@@ -31,7 +31,7 @@ from urllib.parse import quote
 import numpy as np
 
 from burnish.errors import UsageError
-from burnish.tools.usd_conventions import JSON_KEY
+from burnish.tools.usd_conventions import JSON_KEY, kept_json
 
 FLOAT, UNSIGNED_SHORT, UNSIGNED_INT = 5126, 5123, 5125
 ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER = 34962, 34963
@@ -232,21 +232,24 @@ def usd_to_gltf(source: Path, target: Path) -> list[str]:
 
     layer_data = reader.stage.GetRootLayer().customLayerData
     if JSON_KEY in layer_data:
-        kept = json.loads(layer_data[JSON_KEY])
+        kept = kept_json(layer_data[JSON_KEY], f"{source}: the layer's customLayerData {JSON_KEY!r}")
         if "copyright" in kept:
             writer.json["asset"]["copyright"] = kept["copyright"]
         if "extras" in kept:
             writer.json["extras"] = kept["extras"]
-    _write_textures(writer, table, target, reader)
+    copied = _write_textures(writer, table, target, reader)
     kind = "glb" if target.suffix.lower() == ".glb" else "gltf"
     bin_name = f"{target.stem}.bin"
     document = writer.document(None if kind == "glb" else bin_name)
-    written = _save(document, writer, target, kind, bin_name)
+    written = copied + _save(document, writer, target, kind, bin_name)
     diagnostics = validate_path(target)
     errors = [d for d in diagnostics if d.severity == ERROR]
     if errors:
         for path in written:
             path.unlink(missing_ok=True)
+        for folder in {path.parent for path in copied}:
+            if folder.is_dir() and not any(folder.iterdir()):
+                folder.rmdir()
         raise UsageError(f"{source}: the converted glTF is invalid, nothing written: {errors[0].format()}")
     return reader.warnings() + [d.format() for d in diagnostics if d.severity == WARNING]
 
@@ -275,10 +278,24 @@ def _note_extensions(material: dict, used: set[str]) -> None:
             stack.extend(item)
 
 
-def _write_textures(writer: GltfWriter, table, target: Path, reader) -> None:
-    """glTF textures, samplers and images for the stage's texture table."""
+def _write_textures(writer: GltfWriter, table, target: Path, reader) -> list[Path]:
+    """glTF textures, samplers and images for the stage's texture table; returns the files copied.
+
+    Every texture has passed the stage reader's confinement check (:mod:`burnish.scene.usd_confine`);
+    it is read again here with the size limit of the asset's budget.
+    """
+    from burnish.scene.confine import ConfinementError, read_file
     from burnish.scene.usd import read_asset_bytes
 
+    def read(source, packaged: bool) -> bytes:
+        try:
+            if packaged:
+                return read_asset_bytes(source.asset, reader.budget.left)
+            return read_file(Path(source.asset), reader.budget.left, name=f"texture @{source.authored}@")
+        except (ConfinementError, OSError) as error:
+            reader.fail(f"texture @{source.authored}@: {error}" if isinstance(error, OSError) else str(error))
+
+    copied: list[Path] = []
     images: dict[str, int] = {}
     samplers: dict[tuple, int] = {}
     folder = target.parent.resolve()
@@ -291,7 +308,7 @@ def _write_textures(writer: GltfWriter, table, target: Path, reader) -> None:
                 reader.warn(f"texture @{source.authored}@ is a {suffix or 'suffix-less'} file; glTF allows PNG and "
                             "JPEG only, it is copied unchanged")
             if target.suffix.lower() == ".glb":
-                data = read_asset_bytes(source.asset) if packaged else path.read_bytes()
+                data = read(source, packaged)
                 image = {"bufferView": writer.view(data), "mimeType": IMAGE_MIME.get(suffix, "image/png")}
             elif not packaged and path.resolve().is_relative_to(folder):
                 image = {"uri": quote(path.resolve().relative_to(folder).as_posix())}
@@ -300,7 +317,9 @@ def _write_textures(writer: GltfWriter, table, target: Path, reader) -> None:
 
                 name = Path(source.asset.rstrip("]").rpartition("[")[2]).name if packaged else path.name
                 destination = folder / f"{target.stem}_textures" / name
-                copy_once(read_asset_bytes(source.asset) if packaged else path.read_bytes(), destination)
+                if not destination.exists():
+                    copied.append(destination)
+                copy_once(read(source, packaged), destination)
                 image = {"uri": quote(destination.relative_to(folder).as_posix())}
             images[source.asset] = writer.add("images", image)
         sampler = {"wrapS": source.wrap_s, "wrapT": source.wrap_t, **source.filters}
@@ -308,6 +327,7 @@ def _write_textures(writer: GltfWriter, table, target: Path, reader) -> None:
         if key not in samplers:
             samplers[key] = writer.add("samplers", sampler)
         writer.add("textures", {"source": images[source.asset], "sampler": samplers[key]})
+    return copied
 
 
 def _save(document: dict, writer: GltfWriter, target: Path, kind: str, bin_name: str) -> list[Path]:

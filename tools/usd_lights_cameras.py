@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from burnish.tools.usd_conventions import (INFINITE_FAR, JSON_KEY, POINT_RADIUS, cone_softness, inner_cone,
+from burnish.tools.usd_conventions import (kept_json, INFINITE_FAR, JSON_KEY, POINT_RADIUS, cone_softness, inner_cone,
                                            light_from_usd, light_to_usd, orthographic_from_usd, orthographic_to_usd,
                                            perspective_from_usd, perspective_to_usd, shortest_float32)
 
@@ -34,7 +34,7 @@ def _keep(prim, obj: dict) -> None:
 
 
 def _kept(prim):
-    return json.loads(prim.GetCustomDataByKey(JSON_KEY)) if prim.HasCustomDataKey(JSON_KEY) else None
+    return kept_json(prim.GetCustomDataByKey(JSON_KEY), f"<{prim.GetPath()}>") if prim.HasCustomDataKey(JSON_KEY) else None
 
 
 # -------------------------------------------------------------------- cameras

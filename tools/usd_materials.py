@@ -31,7 +31,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 
-from burnish.tools.usd_conventions import (JSON_KEY, fallback_roughness, get_exact, khr_to_transform2d, set_exact,
+from burnish.tools.usd_conventions import (kept_json, JSON_KEY, fallback_roughness, get_exact, khr_to_transform2d, set_exact,
                                            shortest_float32, st_name, texcoord_of, transform2d_to_khr)
 from burnish.tools.usd_registry import NODE_ID, RENDER_CONTEXT
 from burnish.tools.validate import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM
@@ -412,7 +412,8 @@ class NetworkReader:
                           "(allowed: repeat, clamp, mirror)")
             setattr(source, f"wrap_{axis.lower()}", WRAP_FROM_USD.get(token, 10497))
         prim = shader.GetPrim()
-        kept = json.loads(prim.GetCustomDataByKey(JSON_KEY)) if prim.HasCustomDataKey(JSON_KEY) else {}
+        kept = kept_json(prim.GetCustomDataByKey(JSON_KEY), f"<{prim.GetPath()}>") \
+            if prim.HasCustomDataKey(JSON_KEY) else {}
         source.filters = {key: kept[key] for key in ("magFilter", "minFilter") if key in kept}
         info: dict = {"index": self.table.add(source)}
         texcoord, transform = self.st_source(shader, slot)
@@ -463,7 +464,7 @@ class NetworkReader:
         scale = value("scale", (1.0, 1.0))
         prim = shader.GetPrim()
         if prim.HasCustomDataKey(JSON_KEY):
-            kept = json.loads(prim.GetCustomDataByKey(JSON_KEY))
+            kept = kept_json(prim.GetCustomDataByKey(JSON_KEY), f"<{prim.GetPath()}>")
             mapped = khr_to_transform2d(kept.get("offset", (0.0, 0.0)), kept.get("rotation", 0.0),
                                         kept.get("scale", (1.0, 1.0)))
             stored = np.array([*translation, degrees, *scale], np.float32)
@@ -531,11 +532,11 @@ class NetworkReader:
                 if use.value is not None:
                     anisotropy[name] = use.value
             if kept_anisotropy is not None:
-                anisotropy = {**json.loads(kept_anisotropy), **anisotropy}
+                anisotropy = {**kept_json(kept_anisotropy, f"<{self.where}>"), **anisotropy}
             if anisotropy:
                 extensions[KHR_MATERIALS_ANISOTROPY] = anisotropy
         elif kept_anisotropy is not None:
-            extensions[KHR_MATERIALS_ANISOTROPY] = json.loads(kept_anisotropy)
+            extensions[KHR_MATERIALS_ANISOTROPY] = kept_json(kept_anisotropy, f"<{self.where}>")
         if "emissiveStrength" in result:
             extensions[KHR_MATERIALS_EMISSIVE_STRENGTH] = {"emissiveStrength": result.pop("emissiveStrength")}
         if extensions:

@@ -21,7 +21,7 @@ import numpy as np
 from burnish.tools.validate import pointer_join, preview
 
 from .document import Document
-from .uris import UriError, read_uri
+from .uris import UriError, is_data_uri, read_uri
 
 BYTE, UNSIGNED_BYTE, SHORT, UNSIGNED_SHORT, UNSIGNED_INT, FLOAT = 5120, 5121, 5122, 5123, 5125, 5126
 COMPONENT_NAMES = {BYTE: "BYTE", UNSIGNED_BYTE: "UNSIGNED_BYTE", SHORT: "SHORT",
@@ -34,7 +34,8 @@ INDEX_COMPONENTS = {UNSIGNED_BYTE: "UNSIGNED_BYTE", UNSIGNED_SHORT: "UNSIGNED_SH
                     UNSIGNED_INT: "UNSIGNED_INT"}
 # An accessor without a bufferView is zeros that the loader allocates itself, so its size is
 # not bounded by the file: cap it (2^24 elements, 192 MiB as VEC3 float32, beyond any asset
-# here) so that a one-line JSON cannot ask for terabytes.
+# here) so that a one-line JSON cannot ask for terabytes. Many such accessors together are
+# bounded by the asset's budget (burnish.scene.confine.MAX_DECODED_BYTES), charged per accessor.
 MAX_ZERO_FILLED_ELEMENTS = 1 << 24
 
 
@@ -57,8 +58,10 @@ class Buffers:
         length = doc.integer(buffer, "byteLength", pointer, minimum=1)
         if "uri" in buffer:
             uri = doc.string(buffer, "uri", pointer)
+            doc.charge(pointer_join(pointer, "byteLength"), length, f"buffer {index}")
             try:
-                data = read_uri(uri, doc.folder)
+                data = (read_uri(uri, doc.folder, limit=length + doc.budget.left) if is_data_uri(uri)
+                        else read_uri(uri, doc.folder, limit=length, exact=length))
             except UriError as error:
                 doc.fail(pointer_join(pointer, "uri"), str(error))
             source = "the data URI" if uri[:5].lower() == "data:" else repr(uri)
@@ -132,6 +135,8 @@ class Buffers:
         cache_key = index if components is None else -1 - index
         if cache_key in self._accessors:
             return self._accessors[cache_key]
+        # The raw elements and the float32 (or uint32) values made from them, reserved before either exists.
+        doc.charge(pointer_join(where, "count"), count * width * (dtype.itemsize + 4), f"accessor {index}")
         if "bufferView" in accessor:
             raw = self._read(accessor, where, count, width, dtype)
         elif count > MAX_ZERO_FILLED_ELEMENTS:
@@ -200,6 +205,7 @@ class Buffers:
         values_pointer = pointer_join(pointer, "values")
         values_info = doc.obj(sparse, "values", pointer, required=True)
         values = self._sparse_array(values_info, values_pointer, count, width, dtype)
+        doc.charge(pointer_join(pointer, "count"), raw.nbytes, "the sparse accessor's copy")
         raw = raw.copy()
         raw[indices] = values
         return raw

@@ -14,6 +14,7 @@ from typing import NoReturn
 
 from burnish.tools.validate import index_message, pointer_join, preview
 
+from .confine import Budget
 from .errors import SceneError
 
 MISSING = object()             # default for a required property
@@ -45,10 +46,15 @@ class Document:
         The folder relative URIs resolve against.
     glb_bin : bytes or None
         A GLB's BIN chunk, the data of ``buffers[0]`` when that has no ``uri``.
+    budget : Budget or None
+        The bytes this asset may still make the loader allocate (:mod:`burnish.scene.confine`);
+        a fresh per-asset budget when None.
     """
 
-    def __init__(self, json: dict, *, file: str, folder: Path, glb_bin: bytes | None = None):
+    def __init__(self, json: dict, *, file: str, folder: Path, glb_bin: bytes | None = None,
+                 budget: Budget | None = None):
         self.json, self.file, self.folder, self.glb_bin = json, file, folder, glb_bin
+        self.budget = Budget() if budget is None else budget
         self._warnings: dict[str, None] = {}       # ordered, without repeats
         self._grouped: dict[str, list[str]] = {}   # message -> pointers where it applies
         self._arrays: dict[str, list] = {}
@@ -60,6 +66,15 @@ class Document:
 
     def fail(self, pointer: str, message: str) -> NoReturn:
         raise SceneError(f"{self.where(pointer)}: {message}")
+
+    def charge(self, pointer: str, size: int, what: str) -> None:
+        """Reserve ``size`` bytes of the asset's budget before allocating them; fails at ``pointer`` if they do not fit."""
+        from .confine import BudgetError
+
+        try:
+            self.budget.charge(size, what)
+        except BudgetError as error:
+            self.fail(pointer, str(error))
 
     def warn(self, pointer: str, message: str) -> None:
         self._warnings[f"{self.where(pointer)}: {message}"] = None

@@ -43,6 +43,7 @@ from burnish.tools.validate import (ERROR, EXTENSION, GLB_MAGIC, WARNING, GlbErr
                                     parse_glb, pointer_join, preview, validate_json)
 
 from .accessors import Buffers
+from .confine import MAX_DECODED_BYTES, ConfinementError, read_file
 from .document import Document
 from .environment import attach_environment
 from .errors import SceneError
@@ -106,14 +107,14 @@ def load(path: str | os.PathLike, *, environment: Environment | str | os.PathLik
 
 def _read(path: Path, file: str):
     """The document, the GLB BIN chunk (or None) and the validator's warnings; its errors raise."""
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise SceneError(f"{file}: file not found") from None
-    except IsADirectoryError:
-        raise SceneError(f"{file}: is a folder, not a .gltf or .glb file") from None
-    except OSError as error:
-        raise SceneError(f"{file}: cannot read: {error.strerror or error}") from None
+    if path.is_dir():
+        raise SceneError(f"{file}: is a folder, not a .gltf or .glb file")
+    if not path.exists():
+        raise SceneError(f"{file}: file not found")
+    try:   # the asset file itself is bounded too (a .glb holds its BIN chunk)
+        data = read_file(path, MAX_DECODED_BYTES, name="the file")
+    except ConfinementError as error:
+        raise SceneError(f"{file}: {error}") from None
     glb_bin, bin_length = None, None
     if path.suffix.lower() == ".glb" or data.startswith(GLB_MAGIC):
         kind = "glb"

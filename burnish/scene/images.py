@@ -35,16 +35,16 @@ def sniff(head: bytes) -> str | None:
     return None
 
 
-def decode_bytes(data: bytes) -> np.ndarray:
+def decode_bytes(data: bytes, budget=None) -> np.ndarray:
     """Decode an embedded PNG or JPEG; see :func:`decode_file`."""
     kind = _check_kind(data[:len(PNG_SIGNATURE)])
     with tempfile.TemporaryDirectory(prefix="burnish-image-") as folder:
         path = Path(folder) / f"embedded{SUFFIXES[kind]}"
         path.write_bytes(data)
-        return _decode(path, kind)
+        return _decode(path, kind, budget)
 
 
-def decode_file(path: Path) -> np.ndarray:
+def decode_file(path: Path, budget=None) -> np.ndarray:
     """Decode a PNG or JPEG file to ``(H, W, C)`` uint8 or uint16, row 0 the top, C in 1…4.
 
     Raises
@@ -69,7 +69,7 @@ def _check_kind(head: bytes) -> str:
     return kind
 
 
-def _decode(path: Path, kind: str) -> np.ndarray:
+def _decode(path: Path, kind: str, budget=None) -> np.ndarray:
     import OpenImageIO as oiio
 
     config = oiio.ImageSpec()
@@ -86,6 +86,14 @@ def _decode(path: Path, kind: str) -> np.ndarray:
         if not 1 <= spec.nchannels <= 4:
             raise ImageError(f"has {spec.nchannels} channels (allowed: 1 … 4)")
         dtype = "uint16" if spec.format.basetype == oiio.UINT16 else "uint8"
+        if budget is not None:
+            from .confine import BudgetError
+
+            try:
+                budget.charge(spec.width * spec.height * spec.nchannels * (2 if dtype == "uint16" else 1),
+                              f"the {spec.width} × {spec.height} image")
+            except BudgetError as error:
+                raise ImageError(f"does not fit: {error}") from None
         pixels = image.read_image(0, 0, 0, spec.nchannels, dtype)
         if pixels is None or image.has_error:
             raise ImageError(f"cannot decode the {kind.upper()} image: {first_line(image.geterror())}")

@@ -93,14 +93,14 @@ class Textures:
             if "uri" in image:
                 uri = doc.string(image, "uri", where)
                 if is_data_uri(uri):
-                    pixels, name = decode_bytes(_data_uri(doc, uri, where)), f"{where} (data URI)"
+                    pixels, name = decode_bytes(_data_uri(doc, uri, where), doc.budget), f"{where} (data URI)"
                 else:
                     path = _resolve(doc, uri, where)
-                    pixels, name = decode_file(path), uri
+                    pixels, name = decode_file(path, doc.budget), uri
             else:
                 view = doc.integer(image, "bufferView", where, minimum=0)
                 data, _ = self.buffers.buffer_view(view, pointer_join(where, "bufferView"))
-                pixels, name = decode_bytes(bytes(data)), f"bufferView {view}"
+                pixels, name = decode_bytes(bytes(data), doc.budget), f"bufferView {view}"
         except ImageError as error:
             doc.fail(where, f"image {index} {error}")
         self._images[index] = pixels, name

@@ -7,7 +7,9 @@ that follows every reference can be turned against its user (``../../home/me/.ss
 * a scheme other than ``data:`` (``file:``, ``http:``, ``C:`` read as a scheme, …);
 * an absolute path (``/x``, ``\\\\server\\x``, ``C:/x``);
 * a ``..`` segment, after percent-decoding (RFC 3986 §2.1: ``%2E%2E%2F`` is ``../``);
-* a path that resolves outside the folder through a symbolic link.
+* a path that resolves outside the folder through a symbolic link (the shared rule of
+  :mod:`burnish.scene.confine`, which also allows folders named with ``--allow-dir``, refuses
+  anything but a regular file and reads with a size limit).
 
 The reference is split into path, query and fragment before decoding (RFC 3986 §3); the
 query and fragment do not name a file and are dropped.
@@ -21,6 +23,8 @@ import re
 import urllib.parse
 from pathlib import Path
 
+from .confine import ConfinementError, check_file, read_file
+
 # RFC 3986 §3.1: scheme = ALPHA *( ALPHA / DIGIT / "+" / "-" / "." ), then ":".
 SCHEME = re.compile(r"^([A-Za-z][A-Za-z0-9+.\-]*):")
 # A Windows drive path ("C:/x", "C:\\x"); RFC 3986 would read "C:" as a scheme.
@@ -29,7 +33,7 @@ ALLOWED = "allowed: data: URIs and relative paths inside the asset's folder"
 PREVIEW_CHARS = 80             # longest URI quoted in a message (data URIs can be megabytes)
 
 
-class UriError(ValueError):
+class UriError(ConfinementError):
     """A URI that is refused or cannot be read; the message says which and why."""
 
 
@@ -98,27 +102,27 @@ def resolve_path(uri: str, folder: Path) -> Path:
         raise UriError(f"uri {quote(uri)} leaves the asset's folder (a '..' segment), which is refused ({ALLOWED})")
     if not decoded.strip("/\\."):
         raise UriError(f"uri {quote(uri)} names the asset's folder, not a file")
-    target = folder / decoded
     try:
-        inside = target.resolve().is_relative_to(folder.resolve())
-    except (OSError, RuntimeError):  # a symbolic-link loop
-        raise UriError(f"uri {quote(uri)}: cannot resolve {target}") from None
-    if not inside:
-        raise UriError(f"uri {quote(uri)} resolves outside the asset's folder through a symbolic link, "
-                       f"which is refused ({ALLOWED})")
-    if target.is_dir():
-        raise UriError(f"uri {quote(uri)} names a folder, not a file ({target})")
-    if not target.is_file():
-        raise UriError(f"uri {quote(uri)}: file not found ({target})")
-    return target
+        return check_file(folder / decoded, folder, name=f"uri {quote(uri)}")
+    except ConfinementError as error:
+        raise UriError(str(error)) from None
 
 
-def read_uri(uri: str, folder: Path) -> bytes:
-    """The bytes a buffer or image URI names (a data URI, or a file found by :func:`resolve_path`)."""
+def read_uri(uri: str, folder: Path, *, limit: int, exact: int | None = None) -> bytes:
+    """The bytes a buffer or image URI names (a data URI, or a file found by :func:`resolve_path`).
+
+    ``limit``: the most bytes read (the asset's remaining budget), known before reading;
+    ``exact``: read only that many (a buffer's ``byteLength``), see :func:`~burnish.scene.confine.read_file`.
+    """
     if is_data_uri(uri):
+        # base64 holds 3 bytes in 4 characters: the decoded size is known before decoding.
+        estimate = len(uri.partition(",")[2]) * 3 // 4
+        if estimate > limit:
+            raise UriError(f"data URI {quote(uri)} decodes to about {estimate} bytes "
+                           f"(allowed: ≤ {limit} bytes, the asset's remaining budget)")
         return decode_data_uri(uri)[0]
     path = resolve_path(uri, folder)
     try:
-        return path.read_bytes()
-    except OSError as error:
-        raise UriError(f"uri {quote(uri)}: cannot read {path}: {error.strerror or error}") from None
+        return read_file(path, limit, name=f"uri {quote(uri)}", exact=exact)
+    except ConfinementError as error:
+        raise UriError(str(error)) from None

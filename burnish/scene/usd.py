@@ -36,6 +36,7 @@ import numpy as np
 
 from burnish.tools.usd_conventions import BITANGENT_SIGNS, TANGENTS, st_name, st_to_uv
 
+from .confine import Budget
 from .errors import SceneError
 from .model import Camera, Environment, Instance, Light, Primitive, Scene, Texture
 
@@ -66,23 +67,27 @@ def load(path: str | os.PathLike, *, environment: Environment | str | os.PathLik
     return scene
 
 
-def open_stage(path: str | os.PathLike):
-    """Open a stage for reading, with the node registered; :class:`SceneError` if it does not open."""
+def open_stage(path: str | os.PathLike, budget: Budget | None = None):
+    """Open a stage for reading, with the node registered; :class:`SceneError` if it does not open.
+
+    Every layer the stage composes is checked by :func:`burnish.scene.usd_confine.open_confined_stage`
+    (inside the stage's folder or an ``--allow-dir`` folder, a regular file, within ``budget``).
+    """
     from burnish.tools.usd_registry import register_shader_node
+
+    from .confine import BudgetError, ConfinementError
+    from .usd_confine import open_confined_stage
 
     file = str(path)
     if not Path(path).is_file():
         raise SceneError(f"{file}: file not found" if not Path(path).exists() else f"{file}: is not a file")
     register_shader_node()
-    from pxr import Tf, Usd
-
     try:
-        stage = Usd.Stage.Open(os.fspath(Path(path).resolve()))
-    except Tf.ErrorException as error:
-        raise SceneError(f"{file}: cannot open the USD stage: {_first_line(str(error))}") from None
-    if stage is None:
-        raise SceneError(f"{file}: cannot open the USD stage")
-    return stage
+        return open_confined_stage(Path(path), file, Budget() if budget is None else budget)
+    except (ConfinementError, BudgetError) as error:
+        raise SceneError(f"{file}: {error}") from None
+    except RuntimeError as error:
+        raise SceneError(f"{file}: cannot open the USD stage: {error}") from None
 
 
 def _first_line(text: str) -> str:
@@ -284,7 +289,9 @@ class StageReader:
         from pxr import Usd, UsdGeom
 
         self.file = str(path)
-        self.stage = open_stage(path)
+        self.folder = Path(path).resolve().parent
+        self.budget = Budget()
+        self.stage = open_stage(path, self.budget)
         self.time = Usd.TimeCode.EarliestTime()
         self.cache = UsdGeom.XformCache(self.time)
         self.correction = root_correction(self.stage)
@@ -357,7 +364,19 @@ class StageReader:
             path = str(material.GetPath())
             index[path] = len(materials)
             materials.append(read_material(material, table, double_sided=path in double_sided, warn=self.warn))
+        self._check_textures(table)
         return materials, table, index
+
+    def _check_textures(self, table) -> None:
+        """Every texture file under the rule of :mod:`burnish.scene.confine`, before any is read."""
+        from .confine import ConfinementError
+        from .usd_confine import check_texture
+
+        for source in table.sources:
+            try:
+                check_texture(source.asset, source.authored, self.folder)
+            except ConfinementError as error:
+                self.fail(str(error))
 
     # ---------------------------------------------------------------- scene
 
@@ -413,34 +432,44 @@ class _UsdTextures:
         if index not in self._textures:
             source = self.table.sources[index]
             if source.asset not in self._images:
-                self._images[source.asset] = decode_asset(source.asset, source.authored, self.reader.fail)
+                self._images[source.asset] = decode_asset(source.asset, source.authored, self.reader.fail,
+                                                          self.reader.budget)
             self._textures[index] = Texture(image=self._images[source.asset], wrap_s=source.wrap_s,
                                             wrap_t=source.wrap_t, mag_filter=source.filters.get("magFilter"),
                                             min_filter=source.filters.get("minFilter"), name=source.authored)
         return self._textures[index]
 
 
-def decode_asset(asset: str, authored: str, fail) -> np.ndarray:
-    """Decode a texture file, or an image inside a ``.usdz`` package (``package.usdz[inner.png]``)."""
+def decode_asset(asset: str, authored: str, fail, budget: Budget) -> np.ndarray:
+    """Decode a texture file, or an image inside a ``.usdz`` package (``package.usdz[inner.png]``).
+
+    ``asset`` has passed :func:`burnish.scene.usd_confine.check_texture`; ``budget`` bounds
+    what is read and decoded.
+    """
     from .images import ImageError, decode_bytes, decode_file
 
     try:
         if asset.endswith("]") and "[" in asset:
-            return decode_bytes(read_asset_bytes(asset))
-        return decode_file(Path(asset))
+            return decode_bytes(read_asset_bytes(asset, budget.left), budget)
+        return decode_file(Path(asset), budget)
     except ImageError as error:
         fail(f"texture @{authored}@ {error}")
     except OSError as error:
         fail(f"texture @{authored}@: cannot read: {error.strerror or error}")
 
 
-def read_asset_bytes(asset: str) -> bytes:
-    """The bytes of a resolved asset path through Ar (files and package members alike)."""
+def read_asset_bytes(asset: str, limit: int) -> bytes:
+    """The bytes of a resolved asset path through Ar (files and package members alike), at most ``limit``.
+
+    The size is known before reading (``ArAsset.GetSize``); a larger asset raises ``OSError``.
+    """
     from pxr import Ar
 
     opened = Ar.GetResolver().OpenAsset(Ar.ResolvedPath(asset))
     if opened is None:
-        raise OSError(f"cannot open {asset}")
+        raise OSError(f"cannot open {os.path.basename(asset)}")
+    if opened.GetSize() > limit:
+        raise OSError(f"is {opened.GetSize()} bytes, more than the asset's remaining budget of {limit} bytes")
     return bytes(opened.GetBuffer())
 
 
