@@ -38,6 +38,7 @@ examples:
   burnish samples render --out out/gallery      naive normal mapping next to MDF, every sample
   burnish convert samples/fig12-scratched-plate-point-light.gltf plate.usda
   burnish model energy                         the reference model's energy table
+  burnish --allow-dir shared/textures render scene.usda -o scene.png   let the stage read shared textures
   burnish COMMAND --help                       help and examples for one command
 """
 
@@ -50,6 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"burnish {__version__}")
+    parser.add_argument("--allow-dir", action="append", default=[], metavar="DIR",
+                        help="also let assets read files under DIR (repeatable; by default a glTF or USD "
+                             "asset may read only files inside its own folder)")
     subparsers = parser.add_subparsers(title="commands", metavar="COMMAND")
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(subparsers)
@@ -63,6 +67,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
+        if args.allow_dir:
+            from burnish.scene.confine import set_allowed_folders
+
+            set_allowed_folders(args.allow_dir)
         return int(args.func(args) or 0)
     except UsageError as error:
         print(f"burnish: error: {error}", file=sys.stderr)

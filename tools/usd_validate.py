@@ -45,19 +45,21 @@ POINTER_INPUTS = {"scratchTexture": "scratchTexture", **EXTENSION_INPUTS}
 
 def validate_stage(path: str | Path, *, file: str | None = None) -> list[Diagnostic]:
     """All checks of one USD file; ``file`` names it in the diagnostics (default: ``str(path)``)."""
-    from pxr import Tf, Usd
-
     from burnish.tools.usd_registry import register_shader_node
 
     file = str(path) if file is None else file
     register_shader_node()
-    try:
-        stage = Usd.Stage.Open(str(Path(path).resolve()))
-    except Tf.ErrorException as error:
-        return [Diagnostic(ERROR, file, "", f"cannot open the USD stage: {str(error).strip().splitlines()[-1]}")]
-    if stage is None:
-        return [Diagnostic(ERROR, file, "", "cannot open the USD stage")]
+    from burnish.scene.confine import Budget, BudgetError, ConfinementError
+    from burnish.scene.usd_confine import open_confined_stage
+
+    try:   # the loader's own rule for layers (burnish.scene.usd_confine): what it refuses, validate refuses
+        stage = open_confined_stage(Path(path), file, Budget())
+    except (ConfinementError, BudgetError) as error:
+        return [Diagnostic(ERROR, file, "", str(error))]
+    except RuntimeError as error:
+        return [Diagnostic(ERROR, file, "", f"cannot open the USD stage: {error}")]
     checker = _Checker(stage, file)
+    checker.folder = Path(path).resolve().parent
     checker.usd_validators()
     checker.non_finite()
     checker.materials()
@@ -156,6 +158,14 @@ class _Checker:
             self.add(ERROR, where, "no file (a UsdUVTexture needs inputs:file)")
         elif not asset.resolvedPath:
             self.add(ERROR, where, f"@{asset.path}@ does not resolve (the file is missing)")
+        else:
+            from burnish.scene.confine import ConfinementError
+            from burnish.scene.usd_confine import check_texture
+
+            try:   # the loader's rule for texture files
+                check_texture(asset.resolvedPath, asset.path, self.folder)
+            except ConfinementError as error:
+                self.add(ERROR, where, str(error))
 
     def node(self, material, node) -> str | None:
         """Check the node's inputs and scratch map; returns the primvar the scratch map reads."""

@@ -21,7 +21,8 @@ import numpy as np
 from burnish.tools.validate import pointer_join, preview
 
 from .document import Document
-from .uris import UriError, is_data_uri, read_uri
+from .confine import file_size
+from .uris import UriError, is_data_uri, read_uri, resolve_path
 
 BYTE, UNSIGNED_BYTE, SHORT, UNSIGNED_SHORT, UNSIGNED_INT, FLOAT = 5120, 5121, 5122, 5123, 5125, 5126
 COMPONENT_NAMES = {BYTE: "BYTE", UNSIGNED_BYTE: "UNSIGNED_BYTE", SHORT: "SHORT",
@@ -60,8 +61,14 @@ class Buffers:
             uri = doc.string(buffer, "uri", pointer)
             doc.charge(pointer_join(pointer, "byteLength"), length, f"buffer {index}")
             try:
-                data = (read_uri(uri, doc.folder, limit=length + doc.budget.left) if is_data_uri(uri)
-                        else read_uri(uri, doc.folder, limit=length, exact=length))
+                if is_data_uri(uri):
+                    data = read_uri(uri, doc.folder, limit=length + doc.budget.left)
+                else:   # the file's size is checked against byteLength before a byte is read
+                    size = file_size(resolve_path(uri, doc.folder))
+                    if size < length:
+                        doc.fail(pointer_join(pointer, "byteLength"),
+                                 f"{length} bytes declared but {uri!r} holds {size} (truncated)")
+                    data = read_uri(uri, doc.folder, limit=length, exact=length)
             except UriError as error:
                 doc.fail(pointer_join(pointer, "uri"), str(error))
             source = "the data URI" if uri[:5].lower() == "data:" else repr(uri)

@@ -4,7 +4,10 @@ An asset is untrusted input. Whatever names a file (a glTF buffer or image ``uri
 sublayer, reference, payload, value clip or texture ``asset`` path), the file is read only if
 
 1. it resolves, symbolic links followed, inside the asset's own folder or inside a folder the
-   user allowed (``burnish --allow-dir DIR COMMAND …``, or :func:`allowed_folders`);
+   user allowed (``burnish --allow-dir DIR COMMAND …``, or :func:`allowed_folders`). One
+   exception, for files that ship with burnish and so are not untrusted input: an asset inside
+   the repository's own ``samples/`` folder may read anything under ``samples/`` (the USD
+   twins in ``samples/usd/`` share the scratch maps of ``samples/textures/``);
 2. it is a regular file (not a folder, device, FIFO or socket: ``/dev/zero`` and
    ``/proc/self/environ`` are refused by rule 1 already, a FIFO inside the folder by this one);
 3. it is read with a size limit known before the first byte is read (:func:`read_file`).
@@ -59,9 +62,15 @@ def set_allowed_folders(folders) -> None:
     _extra_folders.set(tuple(Path(folder).resolve() for folder in folders))
 
 
+# burnish's own samples (rule 1's exception); absent in an installation without the repository.
+SAMPLES = Path(__file__).resolve().parents[2] / "samples"
+
+
 def roots(asset_folder: Path) -> tuple[Path, ...]:
     """The folders files may lie in: the asset's folder, then the ones the user allowed."""
-    return (Path(asset_folder).resolve(), *_extra_folders.get())
+    folder = Path(asset_folder).resolve()
+    shipped = (SAMPLES,) if folder.is_relative_to(SAMPLES) and SAMPLES.is_dir() else ()
+    return (folder, *shipped, *_extra_folders.get())
 
 
 def allowed_text(asset_folder: Path) -> str:
@@ -83,8 +92,12 @@ def check_file(path: str | os.PathLike, asset_folder: Path, *, name: str) -> Pat
         resolved = Path(path).resolve(strict=False)
     except (OSError, RuntimeError):  # a symbolic-link loop
         raise ConfinementError(f"{name}: the path cannot be resolved (a symbolic-link loop?)") from None
-    if not any(resolved.is_relative_to(root) for root in roots(asset_folder)):
-        raise ConfinementError(f"{name} resolves outside the asset's folder, which is refused "
+    allowed = roots(asset_folder)
+    if not any(resolved.is_relative_to(root) for root in allowed):
+        lexical = Path(os.path.abspath(path))
+        through = (" through a symbolic link" if any(lexical.is_relative_to(root) for root in allowed)
+                   or any(lexical.is_relative_to(Path(os.path.abspath(asset_folder))) for root in allowed) else "")
+        raise ConfinementError(f"{name} resolves outside the asset's folder{through}, which is refused "
                                f"({allowed_text(asset_folder)})")
     try:
         mode = os.stat(resolved).st_mode
