@@ -63,6 +63,10 @@ def validate_stage(path: str | Path, *, file: str | None = None) -> list[Diagnos
     checker.usd_validators()
     checker.non_finite()
     checker.materials()
+    if not any(d.severity == ERROR for d in checker.diagnostics):   # the loader's own checks
+        from burnish.tools.validate_core import usd_loader_diagnostics
+
+        checker.diagnostics += usd_loader_diagnostics(Path(path), file=file)
     return checker.diagnostics
 
 

@@ -849,13 +849,24 @@ def validate_bytes(data: bytes, *, file: str, kind: str = "auto") -> list[Diagno
         diagnostics += decode_problems
         if document is None:
             return diagnostics
-        return diagnostics + validate_json(document, file=file, kind="glb", bin_chunk_bytes=chunks.bin_length)
+        diagnostics += validate_json(document, file=file, kind="glb", bin_chunk_bytes=chunks.bin_length)
+        if not has_errors(diagnostics):   # the loader's own checks (tools/validate_core.py)
+            from burnish.tools.validate_core import gltf_loader_diagnostics
+
+            bin_chunk = None if chunks.bin_offset is None else data[chunks.bin_offset:chunks.bin_offset + chunks.bin_length]
+            diagnostics += gltf_loader_diagnostics(document, file=file, glb_bin=bin_chunk)
+        return diagnostics
     document, diagnostics = decode_json(data, file)
     if document is None:
         return diagnostics
     if kind == "auto":
         kind = detect_kind(path, data, document)
-    return diagnostics + validate_json(document, file=file, kind=kind)
+    diagnostics += validate_json(document, file=file, kind=kind)
+    if kind == "gltf" and not has_errors(diagnostics):   # the loader's own checks (tools/validate_core.py)
+        from burnish.tools.validate_core import gltf_loader_diagnostics
+
+        diagnostics += gltf_loader_diagnostics(document, file=file)
+    return diagnostics
 
 
 def validate_path(path: Path | str, *, kind: str = "auto") -> list[Diagnostic]:

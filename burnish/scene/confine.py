@@ -94,9 +94,9 @@ def check_file(path: str | os.PathLike, asset_folder: Path, *, name: str) -> Pat
         raise ConfinementError(f"{name}: the path cannot be resolved (a symbolic-link loop?)") from None
     allowed = roots(asset_folder)
     if not any(resolved.is_relative_to(root) for root in allowed):
-        lexical = Path(os.path.abspath(path))
-        through = (" through a symbolic link" if any(lexical.is_relative_to(root) for root in allowed)
-                   or any(lexical.is_relative_to(Path(os.path.abspath(asset_folder))) for root in allowed) else "")
+        lexical = Path(os.path.abspath(path))      # where the path points before links are followed
+        inside = (Path(os.path.abspath(asset_folder)), *allowed)
+        through = " through a symbolic link" if any(lexical.is_relative_to(root) for root in inside) else ""
         raise ConfinementError(f"{name} resolves outside the asset's folder{through}, which is refused "
                                f"({allowed_text(asset_folder)})")
     try:

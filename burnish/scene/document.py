@@ -65,7 +65,9 @@ class Document:
         return f"{self.file}: {pointer}" if pointer else self.file
 
     def fail(self, pointer: str, message: str) -> NoReturn:
-        raise SceneError(f"{self.where(pointer)}: {message}")
+        error = SceneError(f"{self.where(pointer)}: {message}")
+        error.pointer, error.detail = pointer, message   # for burnish validate's diagnostics
+        raise error
 
     def charge(self, pointer: str, size: int, what: str) -> None:
         """Reserve ``size`` bytes of the asset's budget before allocating them; fails at ``pointer`` if they do not fit."""

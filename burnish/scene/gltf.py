@@ -90,7 +90,22 @@ def load(path: str | os.PathLike, *, environment: Environment | str | os.PathLik
     path = Path(path)
     file = str(path)
     document, glb_bin, notes = _read(path, file)
-    doc = Document(document, file=file, folder=path.parent, glb_bin=glb_bin)
+    scene = load_document(document, file=file, folder=path.parent, glb_bin=glb_bin, notes=notes)
+    attach_environment(scene, environment)
+    return scene
+
+
+def load_document(document: dict, *, file: str, folder: Path, glb_bin: bytes | None = None,
+                  notes=()) -> Scene:
+    """The scene of a parsed glTF document that ``burnish.tools.validate.validate_json`` passed.
+
+    The part of :func:`load` after reading and validating the JSON; ``burnish validate`` runs
+    it too (``burnish.tools.validate_core``), so a file it passes is one this loader loads.
+    ``notes``: validator warnings to keep among the scene's warnings. No environment is attached.
+    """
+    doc = Document(document, file=file, folder=folder, glb_bin=glb_bin)
+    if glb_bin is not None:
+        doc.charge("", len(glb_bin), "the GLB's BIN chunk")
     for note in notes:
         doc.warn(note.pointer, note.message)
     _check_asset(doc)
@@ -101,7 +116,6 @@ def load(path: str | os.PathLike, *, environment: Environment | str | os.PathLik
     _place_nodes(doc, scene, Meshes(doc, buffers, materials))
     _warn_unsupported(doc)
     scene.warnings = doc.warnings()
-    attach_environment(scene, environment)
     return scene
 
 

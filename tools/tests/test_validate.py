@@ -8,6 +8,7 @@ the exact message.
 from __future__ import annotations
 
 import copy
+import base64
 import json
 import struct
 from pathlib import Path
@@ -62,8 +63,9 @@ def clean_document() -> dict:
         }],
         "textures": [{"source": 0}],
         # A data URI, so the document is self-contained wherever a test writes it
-        # (external URIs must name files that exist: see test_image_uris_must_stay_inside_the_folder).
-        "images": [{"uri": "data:image/png;base64,iVBORw0KGgo="}],
+        # (external URIs must name files that exist: see test_image_uris_must_stay_inside_the_folder),
+        # and a real 1 × 1 RGB PNG, since validate runs the loader, which decodes it.
+        "images": [{"uri": "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAIAAACQd1PeAAAADElEQVR4nGNoaPgPAAODAgAApfuJAAAAAElFTkSuQmCC"}],
         "accessors": [
             {"type": "VEC3", "componentType": 5126, "count": 3},
             {"type": "VEC3", "componentType": 5126, "count": 3},
@@ -458,5 +460,5 @@ def test_existing_relative_uri_is_accepted(tmp_path):
     document = clean_document()
     document["images"][0]["uri"] = "textures/scratch%20map.png"
     (tmp_path / "textures").mkdir()
-    (tmp_path / "textures" / "scratch map.png").write_bytes(b"")
+    (tmp_path / "textures" / "scratch map.png").write_bytes(base64.b64decode(clean_document()["images"][0]["uri"][22:]))
     assert validate.validate_path(write_gltf(tmp_path, document)) == []
