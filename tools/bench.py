@@ -13,6 +13,7 @@ EPILOG = """\
 examples:
   burnish bench scratches                          2048x2048, 20,000 pits (the issue's target)
   burnish bench scratches --size 4096 --repeat 3   best of three
+  burnish bench fuzz --count 200                   fuzz every reader with 200 inputs each
 """
 
 
@@ -95,4 +96,10 @@ def _add_viewer(sub) -> None:
     add(sub)
 
 
-BENCHMARKS = [_add_scratches, _add_viewer]
+def _add_fuzz(sub) -> None:
+    from .fuzz_cli import add
+
+    add(sub)
+
+
+BENCHMARKS = [_add_scratches, _add_viewer, _add_fuzz]

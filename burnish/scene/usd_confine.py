@@ -142,5 +142,6 @@ def open_confined_stage(path: Path, file: str, budget: Budget):
 
 
 def _last_line(text: str) -> str:
-    lines = [line.strip() for line in text.strip().splitlines() if line.strip()]
-    return lines[-1] if lines else "unknown error"
+    """The message of a Tf error, without the C++ function and source location lines around it."""
+    lines = [line.strip() for line in text.strip().splitlines() if line.strip().strip("'")]
+    return lines[-1].strip("'") if lines else "unknown error"

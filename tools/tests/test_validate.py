@@ -7,8 +7,8 @@ the exact message.
 
 from __future__ import annotations
 
-import copy
 import base64
+import copy
 import json
 import struct
 from pathlib import Path
