@@ -370,11 +370,13 @@ def validate_extension_object(extension, *, file: str, pointer: str = "") -> lis
     NaN and Infinity are not reported here (the document-wide scan in
     :func:`validate_json` does that); schema errors about them are dropped.
     """
-    diagnostics = []
+    diagnostics, extension, cut = _cut_long_arrays(extension, file, pointer)
     errors = sorted(schema_validator().iter_errors(extension), key=_path_key)
     for error in errors:
         if isinstance(error.instance, NonFinite):
             continue
+        if error.validator == "maxItems" and tuple(error.absolute_path) in cut:
+            continue   # reported by _cut_long_arrays with the array's true length
         where = pointer_join(pointer, *error.absolute_path)
         for message in _schema_error_message(error):
             diagnostics.append(Diagnostic(ERROR, file, where, message))
@@ -387,6 +389,32 @@ def validate_extension_object(extension, *, file: str, pointer: str = "") -> lis
                                                       pointer_join(pointer, "scratchTexture"))
         diagnostics += _distribution_warnings(extension, file, pointer)
     return _unique(diagnostics)
+
+
+def _cut_long_arrays(extension, file: str, pointer: str):
+    """Arrays longer than the schema's ``maxItems``, reported and cut before the schema runs.
+
+    jsonschema checks every item of an array even when its length alone is an error (about
+    70 µs per item: a 10^6-item ``exponents`` took 70 s). Here such an array is reported
+    once, with its true length, and only its first ``maxItems + 1`` items go to the schema,
+    so the time does not grow with the array. Returns (diagnostics, the value to check, the
+    cut paths).
+    """
+    if not isinstance(extension, dict):
+        return [], extension, set()
+    properties = schema_validator().schema.get("properties", {})
+    diagnostics, cut, checked = [], set(), None
+    for key, value in extension.items():
+        limit = properties.get(key, {}).get("maxItems") if isinstance(properties.get(key), dict) else None
+        if isinstance(value, list) and limit is not None and len(value) > limit:
+            checked = dict(extension) if checked is None else checked
+            checked[key] = value[:limit + 1]
+            cut.add((key,))
+            low = properties[key].get("minItems")
+            want = f"exactly {limit}" if low == limit else f"at most {limit}"
+            diagnostics.append(Diagnostic(ERROR, file, pointer_join(pointer, key),
+                                          _with_allowed(f"has {len(value)} items, expected {want}", properties[key])))
+    return diagnostics, (extension if checked is None else checked), cut
 
 
 def _unknown_property_warnings(value: dict, schema: dict, file: str, pointer: str) -> list[Diagnostic]:
