@@ -31,7 +31,7 @@ from pathlib import Path
 
 # 1 GiB of decoded data per asset: one 16384² RGBA8 image (the largest image size the loader
 # accepts, burnish.scene.images.MAX_IMAGE_SIZE), or about 22 million vertices with position,
-# normal, tangent and one uv set (48 bytes each). The largest sample uses under 60 MB.
+# normal, tangent and one uv set (48 bytes each). The largest sample uses 2.7 MB.
 MAX_DECODED_BYTES = 1 << 30
 GIB = float(1 << 30)
 
