@@ -5,8 +5,9 @@ that follows every reference can be turned against its user (``../../home/me/.ss
 ``file:///etc/passwd``, ``http://`` to a tracker), so this module refuses everything else:
 
 * a scheme other than ``data:`` (``file:``, ``http:``, ``C:`` read as a scheme, …);
-* an absolute path (``/x``, ``\\\\server\\x``, ``C:/x``);
-* a ``..`` segment, after percent-decoding (RFC 3986 §2.1: ``%2E%2E%2F`` is ``../``);
+* an absolute path (``/x``, ``\\\\server\\x``, ``C:/x``) or a ``..`` segment (after
+  percent-decoding, RFC 3986 §2.1: ``%2E%2E%2F`` is ``../``), unless it lands in a folder the
+  user allowed with ``--allow-dir``;
 * a path that resolves outside the folder through a symbolic link (the shared rule of
   :mod:`burnish.scene.confine`, which also allows folders named with ``--allow-dir``, refuses
   anything but a regular file and reads with a size limit).
@@ -19,17 +20,19 @@ from __future__ import annotations
 
 import base64
 import binascii
+import os
 import re
 import urllib.parse
 from pathlib import Path
 
-from .confine import ConfinementError, check_file, read_file
+from .confine import ConfinementError, check_file, read_file, roots
 
 # RFC 3986 §3.1: scheme = ALPHA *( ALPHA / DIGIT / "+" / "-" / "." ), then ":".
 SCHEME = re.compile(r"^([A-Za-z][A-Za-z0-9+.\-]*):")
 # A Windows drive path ("C:/x", "C:\\x"); RFC 3986 would read "C:" as a scheme.
 DRIVE = re.compile(r"^[A-Za-z]:[/\\]")
-ALLOWED = "allowed: data: URIs and relative paths inside the asset's folder"
+ALLOWED = ("allowed: data: URIs and relative paths inside the asset's folder, or a folder named with "
+           "`burnish --allow-dir DIR`")
 PREVIEW_CHARS = 80             # longest URI quoted in a message (data URIs can be megabytes)
 
 
@@ -95,15 +98,21 @@ def resolve_path(uri: str, folder: Path) -> Path:
         raise UriError(f"uri {quote(uri)} percent-encodes bytes that are not UTF-8") from None
     if "\0" in decoded:
         raise UriError(f"uri {quote(uri)} contains a NUL character")
-    if decoded.startswith(("/", "\\")) or DRIVE.match(decoded):
-        raise UriError(f"uri {quote(uri)} is an absolute path, which is refused ({ALLOWED})")
-    segments = re.split(r"[/\\]", decoded)
-    if ".." in segments:
-        raise UriError(f"uri {quote(uri)} leaves the asset's folder (a '..' segment), which is refused ({ALLOWED})")
     if not decoded.strip("/\\."):
         raise UriError(f"uri {quote(uri)} names the asset's folder, not a file")
+    # The rule is where the file lies (burnish.scene.confine): an absolute path or a '..' that
+    # lands in a folder the user allowed with --allow-dir is followed; elsewhere it is refused
+    # with the reason the spelling gives.
+    if decoded.startswith("\\") or DRIVE.match(decoded):   # Windows forms: absolute wherever the asset goes
+        raise UriError(f"uri {quote(uri)} is an absolute path, which is refused ({ALLOWED})")
+    target = folder / decoded.replace("\\", "/")
+    if not any(Path(os.path.abspath(target)).is_relative_to(root) for root in roots(folder)):
+        if decoded.startswith("/"):
+            raise UriError(f"uri {quote(uri)} is an absolute path, which is refused ({ALLOWED})")
+        if ".." in re.split(r"[/\\]", decoded):
+            raise UriError(f"uri {quote(uri)} leaves the asset's folder (a '..' segment), which is refused ({ALLOWED})")
     try:
-        return check_file(folder / decoded, folder, name=f"uri {quote(uri)}")
+        return check_file(target, folder, name=f"uri {quote(uri)}")
     except ConfinementError as error:
         raise UriError(str(error)) from None
 
