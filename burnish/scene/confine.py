@@ -18,7 +18,7 @@ The budget (:class:`Budget`) bounds what one asset may make the loader allocate:
 decoded accessors (zero-filled ones included), images and USD layers, in total. Every charge
 is made *before* the allocation it pays for, so a 5 KB file cannot ask for terabytes. The
 figure, :data:`MAX_DECODED_BYTES`, is stated in the spec's implementation notes
-(spec/EXT_materials_scratched_anisotropy/README.md, "Resource limits").
+(spec/EXT_materials_scratched_anisotropy/README.md, §4.8).
 """
 
 from __future__ import annotations
@@ -183,6 +183,5 @@ class Budget:
         """Reserve ``size`` bytes for ``what``; :class:`BudgetError` (nothing reserved) if they do not fit."""
         if size < 0 or self.used + size > self.limit:
             raise BudgetError(f"{what} needs {size} bytes, and with the {self.used} already decoded that exceeds "
-                              f"the per-asset budget of {self.limit} bytes ({self.limit / GIB:g} GiB; "
-                              "spec implementation notes, \"Resource limits\")")
+                              f"the per-asset budget of {self.limit} bytes ({self.limit / GIB:g} GiB, spec §4.8)")
         self.used += size

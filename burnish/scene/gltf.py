@@ -126,7 +126,7 @@ def _read(path: Path, file: str):
     if not path.exists():
         raise SceneError(f"{file}: file not found")
     try:   # the asset file itself is bounded too (a .glb holds its BIN chunk)
-        data = read_file(path, MAX_DECODED_BYTES, name="the file")
+        data = read_file(path.resolve(), MAX_DECODED_BYTES, name="the file")
     except ConfinementError as error:
         raise SceneError(f"{file}: {error}") from None
     glb_bin, bin_length = None, None

@@ -51,14 +51,21 @@ def decode_file(path: Path, budget=None) -> np.ndarray:
     ------
     ImageError
         Not a PNG or JPEG (by its signature, whatever the file is called), larger than
-        :data:`MAX_IMAGE_SIZE`, or undecodable (truncated, corrupt).
+        :data:`MAX_IMAGE_SIZE`, undecodable (truncated, corrupt), or its pixels do not fit ``budget``.
+
+    ``path`` must have passed :func:`burnish.scene.confine.check_file`. ``budget`` (a
+    :class:`~burnish.scene.confine.Budget`) is charged with the decoded size, read from the
+    header, before the pixels are decoded; a file larger than what is left of it is refused unread.
     """
     try:
         with open(path, "rb") as stream:
             head = stream.read(len(PNG_SIGNATURE))
+            size = os.fstat(stream.fileno()).st_size
     except OSError as error:
         raise ImageError(f"cannot read {path}: {error.strerror or error}") from None
-    return _decode(path, _check_kind(head))
+    if budget is not None and size > budget.left:
+        raise ImageError(f"is a {size}-byte file, more than the asset's remaining budget of {budget.left} bytes")
+    return _decode(path, _check_kind(head), budget)
 
 
 def _check_kind(head: bytes) -> str:

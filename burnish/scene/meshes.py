@@ -97,6 +97,10 @@ class Meshes:
         material = self.materials[material_index] if material_index is not None else Material(name="default")
         if normals is None:
             doc.warn(at, "no NORMAL: flat normals are computed (glTF 2.0 §3.7.2.1)")
+            # One vertex per corner: float64 corner positions and cross products, then float32
+            # positions, normals, tangents and uvs, and new indices (charged before _flat allocates).
+            per_corner = 3 * 8 * 2 + 12 + 12 + (16 if tangents is not None else 0) + 8 * len(texcoords) + 4
+            doc.charge(at, len(indices) * per_corner, "the flat-shaded vertices")
             positions, normals, tangents, texcoords, indices = _flat(positions, tangents, texcoords, indices)
         if tangents is None and (material.normal_texture is not None or material.anisotropy is not None):
             uses = "normalTexture" if material.normal_texture is not None else "KHR_materials_anisotropy"
@@ -151,6 +155,7 @@ class Meshes:
                              f"below the vertex count {count} (allowed: 0 … {count - 1})")
             what = f"accessor {index} has {len(indices)} indices"
         else:
+            doc.charge(where, 4 * count, "the generated indices")    # the asset's budget (burnish.scene.confine)
             at, indices = where, np.arange(count, dtype=np.uint32)
             what = f"POSITION has {count} vertices and there are no indices"
         if mode == TRIANGLES:
@@ -158,6 +163,7 @@ class Meshes:
                 doc.fail(at, f"{what}, not a multiple of 3 (mode 4, TRIANGLES)")
             return indices
         triangles = max(len(indices) - 2, 0)
+        doc.charge(where, triangles * 3 * (8 + 8 + 4), "the strip or fan's triangle list")
         i = np.arange(triangles)
         if mode == TRIANGLE_STRIP:
             # glTF 2.0 §3.7.2.1: p_i = {v_i, v_(i + 1 + i%2), v_(i + 2 − i%2)} keeps the winding.

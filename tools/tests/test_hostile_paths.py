@@ -171,7 +171,7 @@ def test_usd_composition_arc_to_an_outside_layer_is_never_opened(tmp_path, arc):
     glTF; strace shows the process never opens the file.
     """
     world = h.world(tmp_path)
-    parts = {key: value.format(root=world.root) for key, value in ARCS[arc].items()}
+    parts = {key: value.replace("{root}", str(world.root)) for key, value in ARCS[arc].items()}
     (world.asset / "tex.png").write_bytes(h.png(2, 2))
     stage = world.asset / "scene.usda"
     stage.write_text(h.usda_stage("tex.png", **parts))
@@ -223,7 +223,7 @@ def test_usd_bad_custom_data_json_is_a_clean_error(tmp_path, where):
         stage.write_text(h.usda_stage("tex.png", layer_metadata='customLayerData = { string "gltf:json" = "{not json" }'))
     else:
         text = h.usda_stage("tex.png").replace('def Shader "Tex"\n', 'def Shader "Tex" (\n'
-                                                '            customData = { string "gltf:json" = "[1, 2" }\n        )\n')
+                                                '            customData = { dictionary gltf = { string json = "[1, 2" } }\n        )\n')
         stage.write_text(text)
     run = h.run_cli("convert", str(stage), str(world.out / "s.gltf"), cwd=world.asset, trace=tmp_path / "t.txt")
     _refused_cleanly(run, world, forbidden=[])
