@@ -24,6 +24,14 @@ def _is_number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
+def _is_finite(value) -> bool:
+    """A finite number; an integer beyond float64's range (a 400-digit literal) is not."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
 def _is_integer(value) -> bool:
     return isinstance(value, int) and not isinstance(value, bool)
 
@@ -169,7 +177,7 @@ class Document:
             return default
         value = parent[key]
         where = pointer_join(pointer, key)
-        if not _is_number(value) or not math.isfinite(value):
+        if not _is_number(value) or not _is_finite(value):
             self.fail(where, f"{preview(value)} is not a number")
         self._check_range(value, where, minimum, maximum, above, below)
         return float(value)
@@ -184,7 +192,7 @@ class Document:
         if not isinstance(value, list) or len(value) != length:
             self.fail(where, f"{preview(value)} is not an array of {length} numbers")
         for position, item in enumerate(value):
-            if not _is_number(item) or not math.isfinite(item):
+            if not _is_number(item) or not _is_finite(item):
                 self.fail(pointer_join(where, position), f"{preview(item)} is not a number")
             self._check_range(item, pointer_join(where, position), minimum, maximum)
         return tuple(float(item) for item in value)
