@@ -106,7 +106,8 @@ class _Names:
     def unique(self, parent, wanted: str | None, fallback: str) -> str:
         from pxr import Tf
 
-        base = Tf.MakeValidIdentifier(wanted) if wanted else fallback
+        # glTF names are strings, but the asset is untrusted: any other value gets the fallback name.
+        base = Tf.MakeValidIdentifier(wanted) if isinstance(wanted, str) and wanted else fallback
         taken = self._taken.setdefault(str(parent), set())
         name, n = base, 1
         while name in taken:
