@@ -296,9 +296,33 @@ class StageReader:
         self.cache = UsdGeom.XformCache(self.time)
         self.correction = root_correction(self.stage)
         self._warnings: dict[str, None] = {}
+        self._check_value_types()
         if self.stage.HasAuthoredTimeCodeRange():
             self.warn(f"the stage is animated (time codes {self.stage.GetStartTimeCode():g} … "
                       f"{self.stage.GetEndTimeCode():g}); it is drawn at its earliest time")
+
+    def _check_value_types(self) -> None:
+        """Every authored attribute has a known value type, and the type its schema defines.
+
+        The reader trusts the schema: ``focalLength`` is a float, ``points`` a point3f[]. A stage
+        that authors ``token focalLength`` or a type USD does not know would hand the reader a
+        value of another type, so it is refused here, naming the attribute.
+        """
+        from pxr import Usd
+
+        for prim in Usd.PrimRange.Stage(self.stage, Usd.TraverseInstanceProxies(Usd.PrimAllPrimsPredicate)):
+            definition = prim.GetPrimDefinition()
+            for attribute in prim.GetAuthoredAttributes():
+                where = f"<{prim.GetPath()}>.{attribute.GetName()}"
+                defined = definition.GetAttributeDefinition(attribute.GetName()) if definition else None
+                # The composed attribute reports the schema's type; each authored spec keeps its own.
+                for spec in attribute.GetPropertyStack(Usd.TimeCode.Default()):
+                    type_name = spec.typeName
+                    if not type_name or type_name.type.isUnknown:
+                        self.fail(f"{where}: {str(type_name)!r} is not a value type USD knows")
+                    if defined and defined.GetTypeName() and defined.GetTypeName() != type_name:
+                        self.fail(f"{where}: authored as {type_name}, but {prim.GetTypeName()} defines it as "
+                                  f"{defined.GetTypeName()}")
 
     # ------------------------------------------------------------ messages
 
