@@ -479,8 +479,11 @@ def save_finding(folder: Path, target: str, seed: int, index: int, base: Seed, f
     for name, data in files.items():
         (where / name).parent.mkdir(parents=True, exist_ok=True)
         (where / name).write_bytes(data)
+    def relative(text: str) -> str:   # no machine paths in a record that may be committed
+        return text.replace(str(ROOT) + os.sep, "").replace(str(Path(tempfile.gettempdir())), "<tmp>")
+
     record = {"target": target, "seed": seed, "index": index, "sample": base.name, "exception": outcome.kind,
-              "message": outcome.message, "traceback": outcome.trace,
+              "message": relative(outcome.message), "traceback": relative(outcome.trace),
               "replay": f"burnish bench fuzz --replay {where}"}
     (where / "finding.json").write_text(json.dumps(record, indent=1) + "\n")
     return where
