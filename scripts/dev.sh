@@ -11,7 +11,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 # headless GL, Xvfb for the interactive-window test, Chromium to render the
 # conformance report headless (conformance/tests/test_conform_report.py).
 # Node.js for the Khronos glTF validator is installed further down, when missing.
-APT_PACKAGES=(python3-venv libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 xvfb xauth chromium)
+APT_PACKAGES=(python3-venv libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 xvfb xauth chromium strace)
 VENV=.venv
 STAMP="$VENV/.burnish-setup"
 

@@ -237,19 +237,29 @@ def usd_to_gltf(source: Path, target: Path) -> list[str]:
             writer.json["asset"]["copyright"] = kept["copyright"]
         if "extras" in kept:
             writer.json["extras"] = kept["extras"]
-    copied = _write_textures(writer, table, target, reader)
-    kind = "glb" if target.suffix.lower() == ".glb" else "gltf"
-    bin_name = f"{target.stem}.bin"
-    document = writer.document(None if kind == "glb" else bin_name)
-    written = copied + _save(document, writer, target, kind, bin_name)
-    diagnostics = validate_path(target)
-    errors = [d for d in diagnostics if d.severity == ERROR]
-    if errors:
-        for path in written:
+    copied: list[Path] = []     # texture copies, removed with the rest if the conversion fails
+    written: list[Path] = []
+
+    def remove_output() -> None:
+        for path in copied + written:
             path.unlink(missing_ok=True)
         for folder in {path.parent for path in copied}:
             if folder.is_dir() and not any(folder.iterdir()):
                 folder.rmdir()
+
+    try:
+        _write_textures(writer, table, target, reader, copied)
+        kind = "glb" if target.suffix.lower() == ".glb" else "gltf"
+        bin_name = f"{target.stem}.bin"
+        document = writer.document(None if kind == "glb" else bin_name)
+        written = _save(document, writer, target, kind, bin_name)
+        diagnostics = validate_path(target)
+    except BaseException:
+        remove_output()
+        raise
+    errors = [d for d in diagnostics if d.severity == ERROR]
+    if errors:
+        remove_output()
         raise UsageError(f"{source}: the converted glTF is invalid, nothing written: {errors[0].format()}")
     return reader.warnings() + [d.format() for d in diagnostics if d.severity == WARNING]
 
@@ -278,8 +288,8 @@ def _note_extensions(material: dict, used: set[str]) -> None:
             stack.extend(item)
 
 
-def _write_textures(writer: GltfWriter, table, target: Path, reader) -> list[Path]:
-    """glTF textures, samplers and images for the stage's texture table; returns the files copied.
+def _write_textures(writer: GltfWriter, table, target: Path, reader, copied: list[Path]) -> None:
+    """glTF textures, samplers and images for the stage's texture table; appends each file copied to ``copied``.
 
     Every texture has passed the stage reader's confinement check (:mod:`burnish.scene.usd_confine`);
     it is read again here with the size limit of the asset's budget.
@@ -295,7 +305,6 @@ def _write_textures(writer: GltfWriter, table, target: Path, reader) -> list[Pat
         except (ConfinementError, OSError) as error:
             reader.fail(f"texture @{source.authored}@: {error}" if isinstance(error, OSError) else str(error))
 
-    copied: list[Path] = []
     images: dict[str, int] = {}
     samplers: dict[tuple, int] = {}
     folder = target.parent.resolve()
@@ -327,7 +336,6 @@ def _write_textures(writer: GltfWriter, table, target: Path, reader) -> list[Pat
         if key not in samplers:
             samplers[key] = writer.add("samplers", sampler)
         writer.add("textures", {"source": images[source.asset], "sampler": samplers[key]})
-    return copied
 
 
 def _save(document: dict, writer: GltfWriter, target: Path, kind: str, bin_name: str) -> list[Path]:
