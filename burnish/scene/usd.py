@@ -122,11 +122,13 @@ class MeshPart:
     material: str | None
 
 
-def read_mesh(prim, time, warn, fail) -> list[MeshPart]:
+def read_mesh(prim, time, warn, fail, budget: Budget | None = None) -> list[MeshPart]:
     """The triangles of a ``UsdGeom.Mesh`` prim, split by material GeomSubset.
 
     ``warn(message)`` and ``fail(message)`` receive messages that start with ``<prim path>``.
-    Normals are computed (area-weighted, per point) when absent.
+    Normals are computed (area-weighted, per point) when absent. ``budget`` (the stage's,
+    :mod:`burnish.scene.confine`) is charged with what the mesh decodes to before the
+    triangulation allocates it.
     """
     from pxr import UsdGeom, UsdShade
 
@@ -169,6 +171,17 @@ def read_mesh(prim, time, warn, fail) -> list[MeshPart]:
         if not (primvar and primvar.HasAuthoredValue()):
             break
         attributes[f"st{n}"] = (primvar.ComputeFlattened(time), primvar.GetInterpolation(), f"primvars:{st_name(n)}", 2)
+
+    if budget is not None:
+        from .confine import BudgetError
+
+        triangles_count = int(np.maximum(counts - 2, 0).sum())
+        # float32 points, normals, tangents and uvs per face corner at most, and int64 index work arrays.
+        per_corner = 4 * (3 + 3 + 4 + 2 * MAX_TEXCOORD_SETS)
+        try:
+            budget.charge(len(corners) * per_corner + triangles_count * 3 * 8 * 6, f"mesh {where}")
+        except BudgetError as error:
+            fail(f"{where}: {error}")
 
     expanded, welded = {}, True
     sizes = {"vertex": len(points), "varying": len(points), "faceVarying": len(corners), "uniform": len(counts),
@@ -377,7 +390,7 @@ class StageReader:
         return world_matrix(self.cache, prim, self.correction)
 
     def mesh_parts(self, prim) -> list[MeshPart]:
-        return read_mesh(prim, self.time, self.warn, self.fail)
+        return read_mesh(prim, self.time, self.warn, self.fail, self.budget)
 
     def materials_json(self, double_sided: set[str]):
         """(glTF materials JSON list, TextureTable, material path → index)."""
