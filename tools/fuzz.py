@@ -44,6 +44,8 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from burnish.errors import CheckFailed, UsageError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -304,6 +306,26 @@ def mutate(seed: Seed, rng: random.Random, workspace) -> dict[str, bytes]:
 # ================================================================== workspace
 
 
+# Side of the reduced texture copies in the workspace. Decoding the samples' 512² 16-bit scratch
+# maps took about 60 ms an input, most of the harness's time; 32² copies keep every format
+# (bit depth, channels) and every code path of the readers at a fraction of the cost.
+REDUCED_SIZE = 32
+
+
+def reduced_textures(source: Path, target: Path) -> None:
+    """Copy ``source``'s files to ``target``, PNGs cut down to at most :data:`REDUCED_SIZE` pixels a side."""
+    from .png import encode_png, read_png
+
+    target.mkdir(parents=True, exist_ok=True)
+    for path in sorted(source.iterdir()):
+        if path.suffix.lower() == ".png":
+            pixels = read_png(path)
+            step = max(1, -(-max(pixels.shape[:2]) // REDUCED_SIZE))
+            (target / path.name).write_bytes(encode_png(np.ascontiguousarray(pixels[::step, ::step])))
+        elif path.is_file():
+            shutil.copyfile(path, target / path.name)
+
+
 class Workspace:
     """A temporary folder laid out like an asset's world (see the module docstring).
 
@@ -325,7 +347,7 @@ class Workspace:
         self.token = f"BURNISH-CANARY-{random.SystemRandom().getrandbits(64):016x}"
         (root / CANARY_NAME).write_text(self.token * 4 + "\n")
         if not (self.asset / "textures").exists():
-            shutil.copytree(SAMPLES / "textures", self.asset / "textures")
+            reduced_textures(SAMPLES / "textures", self.asset / "textures")
         link = self.asset / "link.png"
         if not link.is_symlink():
             link.symlink_to(Path("..") / CANARY_NAME)
@@ -347,8 +369,9 @@ class Workspace:
         for path in self._written:
             path.unlink(missing_ok=True)
         self._written = []
-        shutil.rmtree(self.out, ignore_errors=True)
-        self.out.mkdir()
+        if any(self.out.iterdir()):
+            shutil.rmtree(self.out, ignore_errors=True)
+            self.out.mkdir()
 
     def leaked(self, text: str) -> bool:
         """True if ``text`` or any output file holds the canary's token."""
