@@ -60,13 +60,13 @@ class FieldMaterial(Material):
 class PreparedMaterial:
     """A scene material with its texture slots decoded once (see :mod:`.textures`)."""
 
-    def __init__(self, material: SceneMaterial, texels: dict | None = None):
+    def __init__(self, material: SceneMaterial):
         self.material = material
         scratched = material.scratched
         anisotropy = material.anisotropy
 
-        def slot(ref, decode):   # texels: one render's shared decoded images (textures.shared_texels)
-            return SlotSampler(ref, decode, texels) if ref is not None else None
+        def slot(ref, decode):
+            return SlotSampler(ref, decode) if ref is not None else None
 
         self.base_color = slot(material.base_color_texture, "srgb")
         self.metallic_roughness = slot(material.metallic_roughness_texture, "linear")

@@ -129,9 +129,8 @@ def render(scene, *, camera=None, size=(64, 64), supersample=4, env_samples=64, 
         samples = max(MIN_SAMPLES_PER_RAY, -(-int(env_samples) // rays_per_pixel))
     geometry = prepare_geometry(scene)
     materials = {None: PreparedMaterial(SceneMaterial(name="default"))}   # glTF's default material
-    texels: dict = {}   # each image decoded once, shared by every material that uses it
     for index, material in enumerate(scene.materials):
-        materials[index] = PreparedMaterial(material, texels)
+        materials[index] = PreparedMaterial(material)
     job = _Job(geometry, materials, list(scene.lights), environment, camera, (width, height), offsets, samples,
                technique, int(seed))
     prepared = time.perf_counter()

@@ -88,60 +88,12 @@ def texel_values(image, decode):
     return np.concatenate((rgb, alpha), axis=2).astype(np.float64)
 
 
-class DecodedTexels:
-    """An image's decoded texels, (H, W, 4) float64 RGBA like :func:`texel_values`, without storing them.
-
-    A texel is decoded when it is fetched, through a table of every stored code's decoded
-    value (2^8 or 2^16 rows, built by :func:`texel_values` itself), so a fetched value is the
-    very float64 that :func:`texel_values` gives, while memory holds only the stored codes,
-    shared with the scene (no copy) and between every material and slot that use the image.
-    A 16384² RGBA8 texture is then its 1 GiB of codes plus a 4 KiB table, not 8 GiB of float64.
-
-    ``texels[j, i]`` (integer index arrays) gives (..., 4) float64; ``shape`` is (H, W, 4).
-    """
-
-    def __init__(self, image, decode):
-        image = np.asarray(image)
-        if image.ndim == 2:
-            image = image[..., None]
-        self.codes = image
-        channels = image.shape[2]
-        every_code = np.arange(1 << (16 if image.dtype == np.uint16 else 8), dtype=image.dtype)
-        self.table = texel_values(np.repeat(every_code[None, :, None], channels, axis=2), decode)[0]
-        # Which stored channel feeds R, G, B (grey fills RGB) and A (None: alpha 1).
-        self.sources = (0, 1, 2) if channels >= 3 else (0, 0, 0)
-        self.alpha = channels - 1 if channels in (2, 4) else None
-        self.shape = image.shape[:2] + (4,)
-
-    def __getitem__(self, index):
-        codes = self.codes[index]
-        out = np.empty(codes.shape[:-1] + (4,), np.float64)
-        for channel, source in enumerate(self.sources):
-            out[..., channel] = self.table[codes[..., source], channel]
-        out[..., 3] = 1.0 if self.alpha is None else self.table[codes[..., self.alpha], 3]
-        return out
-
-
-def shared_texels(image, decode, cache: dict | None = None) -> DecodedTexels:
-    """The :class:`DecodedTexels` of ``image`` for ``decode``, made once per ``cache`` (a dict kept per render).
-
-    The loaders hand every texture that names the same image the same array, so the key is
-    the array's identity; the cache must not outlive the scene that holds the arrays.
-    """
-    if cache is None:
-        return DecodedTexels(image, decode)
-    key = (id(image), decode)
-    if key not in cache:
-        cache[key] = DecodedTexels(image, decode)
-    return cache[key]
-
-
 def bilinear(values, uv, wrap_s=REPEAT, wrap_t=REPEAT):
     """Bilinear lookup of decoded texels at UVs.
 
     Parameters
     ----------
-    values : (H, W, C) float64, or :class:`DecodedTexels`; row 0 at v = 0.
+    values : (H, W, C) float64, row 0 at v = 0.
     uv : (..., 2) float64 texture coordinates (texel i's centre at (i + 0.5) / W).
     wrap_s, wrap_t : glTF wrap modes along u and v.
 
@@ -184,16 +136,12 @@ class SlotSampler:
     ----------
     ref : burnish.scene.model.TextureRef
     decode : one of :data:`DECODES` (the slot decides: "srgb" for base colour and emissive).
-    cache : dict shared by the slots of one render, so that an image is prepared once
-        (:func:`shared_texels`); None prepares it for this slot alone.
     """
 
-    def __init__(self, ref: TextureRef, decode: str, cache: dict | None = None):
-        if decode not in DECODES:
-            raise ValueError(f"decode {decode!r} is not one of {DECODES}")
+    def __init__(self, ref: TextureRef, decode: str):
         self.ref = ref
         self.decode = decode
-        self.values = shared_texels(ref.texture.image, decode, cache)
+        self.values = texel_values(ref.texture.image, decode)
         self.wrap = (ref.texture.wrap_s, ref.texture.wrap_t)
         for mode in self.wrap:
             if mode not in WRAP_MODES:
