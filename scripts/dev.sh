@@ -92,7 +92,10 @@ case "${1:-}" in
     setup
     shift
     # -n 2: the suite is CPU-bound and CI has two cores.
-    exec "$VENV/bin/python" -m pytest -n 2 -q "$@"
+    "$VENV/bin/python" -m pytest -n 2 -q "$@"
+    # The whole suite (no arguments): rerun the reproducibility checks (vectors, samples and
+    # their USD twins, references) as a CPU without this one's SIMD kernels would run them.
+    if [ $# -eq 0 ]; then "$VENV/bin/python" -m burnish.tools.reproducibility -n 2; fi
     ;;
   *)
     echo "usage: scripts/dev.sh setup|demo|test [pytest args]" >&2; exit 2 ;;

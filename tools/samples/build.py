@@ -15,7 +15,7 @@ from pathlib import Path
 from burnish.errors import UsageError
 from burnish.tools.png import write_atomic
 
-from . import environments, readme, scene_kit, scenes_invalid, textures, usd_twins
+from . import compare, environments, readme, scene_kit, scenes_invalid, textures, usd_twins
 from .catalog import InvalidSample, Sample, all_invalid, all_samples
 from .gltf_writer import GltfBuilder, dumps
 
@@ -165,7 +165,9 @@ class CheckResult:
 
 
 def check(folder: Path = SAMPLES_DIR, only: list[str] | None = None, *, progress: bool = False) -> CheckResult:
-    """Rebuild into a temporary folder and compare with ``folder`` byte for byte."""
+    """Rebuild into a temporary folder and compare with ``folder``: bytes where the content is
+    integer-exact, numbers within the tolerances of :mod:`~burnish.tools.samples.compare` elsewhere,
+    so the verdict does not depend on the CPU."""
     with tempfile.TemporaryDirectory(prefix="burnish-samples-") as tmp:
         fresh = Path(tmp)
         written = build(fresh, only, progress=progress, prune=False)
@@ -174,24 +176,11 @@ def check(folder: Path = SAMPLES_DIR, only: list[str] | None = None, *, progress
             current = folder / relative
             if not current.is_file():
                 missing.append(relative)
-            elif current.read_bytes() != (fresh / relative).read_bytes():
+            elif (why := compare.difference(current, fresh / relative, current_root=folder, fresh_root=fresh)):
                 stale.append(relative)
-                notes[relative] = _difference(current, fresh / relative)
+                notes[relative] = why
         extra = sorted(set(_files(folder)) - set(written)) if not only and folder.is_dir() else []
     return CheckResult(stale, missing, extra, notes)
-
-
-def _difference(old: Path, new: Path) -> str:
-    """A hint for a stale image: same pixels (a different zlib/OpenEXR build) or not."""
-    if old.suffix == ".png":
-        from burnish.tools.png import PNGError, read_png
-
-        try:
-            same = (read_png(old) == read_png(new)).all()
-        except (PNGError, ValueError):
-            return "not a readable PNG"
-        return "same pixels, different bytes (another zlib build?)" if same else "pixels differ"
-    return "bytes differ"
 
 
 def total_bytes(folder: Path = SAMPLES_DIR) -> int:
