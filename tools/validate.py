@@ -27,11 +27,13 @@ import functools
 import json
 import math
 import struct
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 from burnish.errors import UsageError
 from burnish.schema import CORE_SCHEMAS, MATERIAL_SCHEMA
+from burnish.tools.json_limits import check_depth
 
 EXTENSION = "EXT_materials_scratched_anisotropy"
 KHR_TEXTURE_TRANSFORM = "KHR_texture_transform"
@@ -132,12 +134,23 @@ def _parse_float(text: str) -> float:
     return value if math.isfinite(value) else NonFinite(text)
 
 
+def _parse_int(text: str) -> int:
+    """An integer literal; one beyond float64's range (a 400-digit literal) becomes a NonFinite."""
+    value = int(text)
+    return value if abs(value) <= MAX_FLOAT_INTEGER else NonFinite(text)
+
+
+MAX_FLOAT_INTEGER = int(sys.float_info.max)
+
+
 def loads(text: str):
     """Parse JSON text, turning NaN, ±Infinity and overflowing literals into :class:`NonFinite`.
 
-    Raises ``json.JSONDecodeError``, ``ValueError`` or ``RecursionError`` like ``json.loads``.
+    Nesting beyond ``json_limits.MAX_DEPTH`` raises ``json_limits.TooDeep`` (a ``ValueError``)
+    before parsing. Raises ``json.JSONDecodeError`` or ``ValueError`` like ``json.loads``.
     """
-    return json.loads(text, parse_constant=NonFinite, parse_float=_parse_float)
+    check_depth(text)
+    return json.loads(text, parse_constant=NonFinite, parse_float=_parse_float, parse_int=_parse_int)
 
 
 def pointer_join(pointer: str, *tokens) -> str:
@@ -166,13 +179,14 @@ def find_non_finite(document, pointer: str = "") -> list[tuple[str, NonFinite]]:
 def _non_finite_message(value: NonFinite) -> str:
     if value.text in ("NaN", "Infinity", "-Infinity"):
         return f"{value.text} is not a finite number (allowed: finite numbers; JSON has no NaN or Infinity)"
-    return f"{value.text} overflows to {'-' if value < 0 else ''}Infinity (allowed: finite numbers)"
+    text = value.text if len(value.text) <= 40 else f"{value.text[:20]}… ({len(value.text)} characters)"
+    return f"{text} overflows to {'-' if value < 0 else ''}Infinity (allowed: finite numbers)"
 
 
 def preview(value) -> str:
     """A value as it would appear in JSON, shortened for a message."""
     if isinstance(value, NonFinite):
-        return value.text
+        return value.text if len(value.text) <= VALUE_PREVIEW_CHARS else value.text[:VALUE_PREVIEW_CHARS - 1] + "…"
     if isinstance(value, bool) or value is None:
         return json.dumps(value)
     if isinstance(value, (int, float)):

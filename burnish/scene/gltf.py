@@ -42,6 +42,7 @@ import numpy as np
 from burnish.tools.validate import (ERROR, EXTENSION, GLB_MAGIC, WARNING, GlbError, decode_json, index_message,
                                     parse_glb, pointer_join, preview, validate_json)
 
+from . import limits
 from .accessors import Buffers
 from .document import Document
 from .environment import attach_environment
@@ -199,12 +200,24 @@ def _place_nodes(doc: Document, scene: Scene, meshes: Meshes) -> None:
             doc.fail(where, "the node hierarchy has a cycle")
         visited.add(index)
         node = nodes[index]
-        world = parent_world @ _local_matrix(doc, node, where)
+        with np.errstate(over="ignore", invalid="ignore"):   # an overflow is reported just below
+            world = parent_world @ _local_matrix(doc, node, where)
+        if problem := limits.world_problem(world):
+            doc.fail(where, problem)
         name = doc.name(node, where)
         if "mesh" in node:
             mesh = doc.integer(node, "mesh", where, minimum=0)
-            for primitive in meshes.primitives(mesh, pointer_join(where, "mesh")):
+            primitives = meshes.primitives(mesh, pointer_join(where, "mesh"))
+            if limits.squashed(world):
+                doc.warn(where, "its world transform has a zero (or below 1e-9) scale: its mesh is not drawn")
+                primitives = []
+            for primitive in primitives:
+                if problem := limits.reach_problem(primitive.positions, world):
+                    doc.fail(where, problem)
                 scene.instances.append(Instance(primitive=primitive, world=world, node=name))
+        if ("camera" in node or doc.extension(node, KHR_LIGHTS_PUNCTUAL, where) is not None) and \
+                (problem := limits.frame_problem(world, "camera" if "camera" in node else "light")):
+            doc.fail(where, problem)
         if "camera" in node:
             scene.cameras.append(_camera(doc, node["camera"], pointer_join(where, "camera"), world, name))
         light = doc.extension(node, KHR_LIGHTS_PUNCTUAL, where)
@@ -313,7 +326,7 @@ def _light(doc: Document, index: int, pointer: str, world: np.ndarray, node_name
     name = light["name"] if isinstance(light.get("name"), str) and light["name"] else node_name
     result = Light(type=kind, world=world, name=name,
                    color=doc.numbers(light, "color", where, 3, (1.0, 1.0, 1.0), minimum=0, maximum=1),
-                   intensity=doc.number(light, "intensity", where, 1.0, minimum=0),
+                   intensity=doc.number(light, "intensity", where, 1.0, minimum=0, maximum=limits.MAX_INTENSITY),
                    range=doc.number(light, "range", where, None, above=0))
     if kind == "spot":
         spot = doc.obj(light, "spot", where, required=True)

@@ -17,6 +17,7 @@ import numpy as np
 
 from burnish.tools.validate import EXTENSION, pointer_join
 
+from . import limits
 from .accessors import Buffers
 from .document import Document
 from .images import ImageError, decode_bytes, decode_file
@@ -147,7 +148,7 @@ def texture_ref(doc: Document, textures: Textures, parent: dict, key: str, point
     if transform is not None:
         at = pointer_join(where, "extensions", KHR_TEXTURE_TRANSFORM)
         ref.transform = TextureTransform(offset=doc.numbers(transform, "offset", at, 2, (0.0, 0.0)),
-                                         rotation=doc.number(transform, "rotation", at, 0.0),
+                                         rotation=limits.reduce_angle(doc.number(transform, "rotation", at, 0.0)),
                                          scale=doc.numbers(transform, "scale", at, 2, (1.0, 1.0)))
         ref.texcoord = doc.integer(transform, "texCoord", at, ref.texcoord, minimum=0)
     return ref
@@ -179,7 +180,7 @@ def _material(doc: Document, textures: Textures, index: int) -> Material:
     strength = doc.extension(material, KHR_MATERIALS_EMISSIVE_STRENGTH, where)
     if strength is not None:
         at = pointer_join(where, "extensions", KHR_MATERIALS_EMISSIVE_STRENGTH)
-        factor = doc.number(strength, "emissiveStrength", at, 1.0, minimum=0)
+        factor = doc.number(strength, "emissiveStrength", at, 1.0, minimum=0, maximum=limits.MAX_INTENSITY)
         result.emissive = tuple(factor * channel for channel in result.emissive)
 
     anisotropy = doc.extension(material, KHR_MATERIALS_ANISOTROPY, where)
@@ -187,7 +188,7 @@ def _material(doc: Document, textures: Textures, index: int) -> Material:
         at = pointer_join(where, "extensions", KHR_MATERIALS_ANISOTROPY)
         result.anisotropy = Anisotropy(
             strength=doc.number(anisotropy, "anisotropyStrength", at, 0.0, minimum=0, maximum=1),
-            rotation=doc.number(anisotropy, "anisotropyRotation", at, 0.0),
+            rotation=limits.reduce_angle(doc.number(anisotropy, "anisotropyRotation", at, 0.0)),
             texture=texture_ref(doc, textures, anisotropy, "anisotropyTexture", at))
 
     scratched = doc.extension(material, EXTENSION, where)
@@ -207,7 +208,7 @@ def _scratched(doc: Document, textures: Textures, extension: dict, at: str) -> S
         distribution=doc.string(extension, "distribution", at, defaults.distribution, allowed=DISTRIBUTIONS),
         exponents=doc.numbers(extension, "exponents", at, 2, defaults.exponents),
         ward_roughness=doc.numbers(extension, "wardRoughness", at, 2, defaults.ward_roughness),
-        rotation=doc.number(extension, "rotation", at, defaults.rotation),
+        rotation=limits.reduce_angle(doc.number(extension, "rotation", at, defaults.rotation)),
         deformation=doc.string(extension, "deformation", at, defaults.deformation, allowed=DEFORMATIONS),
         energy_conserving=doc.boolean(extension, "energyConserving", at, defaults.energy_conserving),
         scratch=texture_ref(doc, textures, extension, "scratchTexture", at, scale_key="scale", normal_map=True),
