@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from burnish.errors import UsageError
+from burnish.outputs import NewFiles, replace_from_temporary
 from burnish.tools.usd_conventions import JSON_KEY
 
 KHR_LIGHTS_PUNCTUAL = "KHR_lights_punctual"
@@ -106,7 +107,7 @@ class _Names:
     def unique(self, parent, wanted: str | None, fallback: str) -> str:
         from pxr import Tf
 
-        base = Tf.MakeValidIdentifier(wanted) if wanted else fallback
+        base = Tf.MakeValidIdentifier(wanted) if isinstance(wanted, str) and wanted else fallback
         taken = self._taken.setdefault(str(parent), set())
         name, n = base, 1
         while name in taken:
@@ -124,6 +125,7 @@ class UsdWriter:
         self.names = _Names()
         self.warnings: list[str] = []
         self._assets: dict[int, str] = {}
+        self.created = NewFiles()   # images and folders written, removed again if the conversion fails
 
     def warn(self, pointer: str, message: str) -> None:
         self.warnings.append(f"{self.source.file}: {pointer}: {message}" if pointer else
@@ -149,11 +151,11 @@ class UsdWriter:
             relative = path.resolve().relative_to(self.source.path.parent.resolve())
             destination = self.image_folder / relative
             if destination.resolve() != path.resolve():
-                copy_once(path.read_bytes(), destination)
+                copy_once(path.read_bytes(), destination, self.created)
         else:
             data, suffix = self.source.image_bytes(index)
             relative = Path(f"{self.target.stem}_image{index}{suffix}")
-            copy_once(data, self.image_folder / relative)
+            copy_once(data, self.image_folder / relative, self.created)
         self._assets[index] = f"./{relative.as_posix()}"
         return self._assets[index]
 
@@ -187,13 +189,24 @@ class UsdWriter:
             write_material(stage, path, material, image_asset=self.image_asset, document=self.source.json,
                            warn=lambda message, i=index: self.warn(f"/materials/{i}", message))
         roots = self.source.roots()
-        for index in roots:
-            self._node(world.GetPath(), index)
+        self._nodes(world.GetPath(), roots)
         self._warn_unconverted(roots)
-        if not stage.GetRootLayer().Export(str(layer_path)):
-            raise UsageError(f"cannot write {layer_path}")
+        with replace_from_temporary(layer_path) as partial:
+            if not stage.GetRootLayer().Export(str(partial)):
+                raise UsageError(f"cannot write {layer_path}")
 
-    def _node(self, parent, index: int) -> None:
+    def _nodes(self, parent, roots: list[int]) -> None:
+        """Every node under ``roots``, parents before children, depth first in the order of the
+        JSON; a loop, not recursion (an asset may nest thousands of nodes)."""
+        stack = [(parent, index) for index in reversed(roots)]
+        while stack:
+            parent, index = stack.pop()
+            path = self._node(parent, index)
+            children = self.source.array("nodes")[index].get("children", [])
+            stack.extend((path, child) for child in reversed(children))
+
+    def _node(self, parent, index: int):
+        """Write node ``index`` (not its children) under ``parent``; returns its prim path."""
         from pxr import Gf, UsdGeom
 
         node = self.source.array("nodes")[index]
@@ -233,8 +246,7 @@ class UsdWriter:
             pointer = f"/extensions/{KHR_LIGHTS_PUNCTUAL}/lights/{light_ref['light']}"
             write_light(self.stage, path.AppendChild(self.names.unique(path, light.get("name"), "Light")), light,
                         lambda message: self.warn(pointer, message))
-        for child in node.get("children", []):
-            self._node(path, child)
+        return path
 
     def _mesh(self, path, primitive) -> None:
         from pxr import Sdf, UsdGeom, UsdShade, Vt
@@ -290,14 +302,18 @@ class UsdWriter:
                                  "the asset's own extras are kept in customLayerData)")
 
 
-def copy_once(data: bytes, destination: Path) -> None:
-    """Write ``data`` to ``destination`` unless the same bytes are there; refuse to overwrite others."""
+def copy_once(data: bytes, destination: Path, created: NewFiles) -> None:
+    """Write ``data`` to ``destination`` unless the same bytes are there; refuse to overwrite others.
+
+    The file and any folder made for it are recorded in ``created``.
+    """
     if destination.exists():
         if hashlib.sha256(destination.read_bytes()).digest() == hashlib.sha256(data).digest():
             return
         raise UsageError(f"{destination} exists with other contents; convert into another folder or remove it")
-    destination.parent.mkdir(parents=True, exist_ok=True)
-    destination.write_bytes(data)
+    created.file(destination)
+    with replace_from_temporary(destination) as partial:
+        partial.write_bytes(data)
 
 
 def gltf_to_usd(source: Path, target: Path, *, copy_images: bool = True) -> list[str]:
@@ -306,6 +322,8 @@ def gltf_to_usd(source: Path, target: Path, *, copy_images: bool = True) -> list
     copy_images : False references the glTF's image files where they are (relative to
     ``target``) instead of copying them beside it; ignored for ``.usdz``, which packs them.
     """
+    from pxr import Tf
+
     gltf = GltfSource(source)
     if target.suffix.lower() == ".usdz":
         from pxr import Sdf, UsdUtils
@@ -320,5 +338,10 @@ def gltf_to_usd(source: Path, target: Path, *, copy_images: bool = True) -> list
             shutil.move(partial, target)
     else:
         writer = UsdWriter(gltf, target, target.parent, copy_images=copy_images)
-        writer.write(target)
+        with writer.created:   # a failure removes the images and folders written so far
+            try:
+                writer.write(target)
+            except Tf.ErrorException as error:   # a value USD cannot hold: one line, not a traceback
+                detail = str(error).strip().splitlines()[-1].strip()
+                raise UsageError(f"{source}: cannot convert to USD: {detail}") from None
     return gltf.warnings + writer.warnings

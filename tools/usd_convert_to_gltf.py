@@ -31,6 +31,7 @@ from urllib.parse import quote
 import numpy as np
 
 from burnish.errors import UsageError
+from burnish.outputs import NewFiles, replace_from_temporary
 from burnish.tools.usd_conventions import JSON_KEY
 
 FLOAT, UNSIGNED_SHORT, UNSIGNED_INT = 5126, 5123, 5125
@@ -172,13 +173,21 @@ def usd_to_gltf(source: Path, target: Path) -> list[str]:
     nodes: dict[str, _Node] = {}
 
     def node_for(prim) -> _Node:
-        """The node that children of ``prim`` hang under (Scopes and the pseudo-root pass through)."""
-        if prim.IsPseudoRoot():
-            return root
+        """The node that children of ``prim`` hang under (Scopes and the pseudo-root pass through).
+
+        Ancestors first, in a loop: a stage may nest prims thousands deep."""
+        pending = []
+        while not prim.IsPseudoRoot() and str(prim.GetPath()) not in nodes:
+            pending.append(prim)
+            prim = prim.GetParent()
+        node = root if prim.IsPseudoRoot() else nodes[str(prim.GetPath())]
+        for prim in reversed(pending):
+            node = _node_of(prim, node)
+        return node
+
+    def _node_of(prim, parent: _Node) -> _Node:
+        """Make (and remember) the node of ``prim`` under its parent's node ``parent``."""
         key = str(prim.GetPath())
-        if key in nodes:
-            return nodes[key]
-        parent = node_for(prim.GetParent())
         trs, matrix = _local(prim, time) if prim.IsA(UsdGeom.Xformable) else (None, None)
         stage_root = prim == default_prim and parent is root and np.array_equal(matrix, np.eye(4))
         if matrix is None or stage_root:       # a Scope, or /World: nothing to place
@@ -237,30 +246,35 @@ def usd_to_gltf(source: Path, target: Path) -> list[str]:
             writer.json["asset"]["copyright"] = kept["copyright"]
         if "extras" in kept:
             writer.json["extras"] = kept["extras"]
-    _write_textures(writer, table, target, reader)
-    kind = "glb" if target.suffix.lower() == ".glb" else "gltf"
-    bin_name = f"{target.stem}.bin"
-    document = writer.document(None if kind == "glb" else bin_name)
-    written = _save(document, writer, target, kind, bin_name)
-    diagnostics = validate_path(target)
-    errors = [d for d in diagnostics if d.severity == ERROR]
-    if errors:
-        for path in written:
-            path.unlink(missing_ok=True)
-        raise UsageError(f"{source}: the converted glTF is invalid, nothing written: {errors[0].format()}")
+    with NewFiles() as created:   # any failure below removes the textures and files written so far
+        _write_textures(writer, table, target, reader, created)
+        kind = "glb" if target.suffix.lower() == ".glb" else "gltf"
+        bin_name = f"{target.stem}.bin"
+        document = writer.document(None if kind == "glb" else bin_name)
+        _save(document, writer, target, kind, bin_name, created)
+        diagnostics = validate_path(target)
+        errors = [d for d in diagnostics if d.severity == ERROR]
+        if errors:
+            raise UsageError(f"{source}: the converted glTF is invalid, nothing written: {errors[0].format()}")
     return reader.warnings() + [d.format() for d in diagnostics if d.severity == WARNING]
 
 
-def _emit(writer: GltfWriter, node: _Node) -> int:
-    item = dict(node.json)
-    if node.primitives:
-        item["mesh"] = writer.add("meshes", {"primitives": node.primitives, **({"name": item["name"]}
-                                                                              if "name" in item else {})})
-    index = writer.add("nodes", item)
-    children = [_emit(writer, child) for child in node.children]
-    if children:
-        writer.json["nodes"][index]["children"] = children
-    return index
+def _emit(writer: GltfWriter, top: _Node) -> int:
+    """Add ``top`` and its descendants as glTF nodes, parents first (depth first, in a loop)."""
+    stack, first = [(top, None)], None
+    while stack:
+        node, parent = stack.pop()
+        item = dict(node.json)
+        if node.primitives:
+            item["mesh"] = writer.add("meshes", {"primitives": node.primitives, **({"name": item["name"]}
+                                                                                  if "name" in item else {})})
+        index = writer.add("nodes", item)
+        if parent is None:
+            first = index
+        else:
+            writer.json["nodes"][parent].setdefault("children", []).append(index)
+        stack.extend((child, index) for child in reversed(node.children))
+    return first
 
 
 def _note_extensions(material: dict, used: set[str]) -> None:
@@ -275,7 +289,7 @@ def _note_extensions(material: dict, used: set[str]) -> None:
             stack.extend(item)
 
 
-def _write_textures(writer: GltfWriter, table, target: Path, reader) -> None:
+def _write_textures(writer: GltfWriter, table, target: Path, reader, created: NewFiles) -> None:
     """glTF textures, samplers and images for the stage's texture table."""
     from burnish.scene.usd import read_asset_bytes
 
@@ -300,7 +314,7 @@ def _write_textures(writer: GltfWriter, table, target: Path, reader) -> None:
 
                 name = Path(source.asset.rstrip("]").rpartition("[")[2]).name if packaged else path.name
                 destination = folder / f"{target.stem}_textures" / name
-                copy_once(read_asset_bytes(source.asset) if packaged else path.read_bytes(), destination)
+                copy_once(read_asset_bytes(source.asset) if packaged else path.read_bytes(), destination, created)
                 image = {"uri": quote(destination.relative_to(folder).as_posix())}
             images[source.asset] = writer.add("images", image)
         sampler = {"wrapS": source.wrap_s, "wrapT": source.wrap_t, **source.filters}
@@ -310,8 +324,8 @@ def _write_textures(writer: GltfWriter, table, target: Path, reader) -> None:
         writer.add("textures", {"source": images[source.asset], "sampler": samplers[key]})
 
 
-def _save(document: dict, writer: GltfWriter, target: Path, kind: str, bin_name: str) -> list[Path]:
-    """Write the .glb, or the .gltf and its .bin; returns the files written."""
+def _save(document: dict, writer: GltfWriter, target: Path, kind: str, bin_name: str, created: NewFiles) -> None:
+    """Write the .glb, or the .gltf and its .bin (each atomically, each recorded in ``created``)."""
     text = json.dumps(document, indent=1, ensure_ascii=False).encode("utf-8")
     if kind == "glb":
         text += b" " * (-len(text) % 4)
@@ -319,11 +333,14 @@ def _save(document: dict, writer: GltfWriter, target: Path, kind: str, bin_name:
         if writer.binary:
             binary = bytes(writer.binary) + b"\0" * (-len(writer.binary) % 4)
             chunks += struct.pack("<II", len(binary), GLB_BIN) + binary
-        target.write_bytes(struct.pack("<4sII", b"glTF", 2, 12 + len(chunks)) + chunks)
-        return [target]
-    written = [target]
+        _write(created, target, struct.pack("<4sII", b"glTF", 2, 12 + len(chunks)) + chunks)
+        return
     if writer.binary:
-        (target.parent / bin_name).write_bytes(bytes(writer.binary))
-        written.append(target.parent / bin_name)
-    target.write_bytes(text)
-    return written
+        _write(created, target.parent / bin_name, bytes(writer.binary))
+    _write(created, target, text)
+
+
+def _write(created: NewFiles, path: Path, data: bytes) -> None:
+    created.file(path)
+    with replace_from_temporary(path) as partial:
+        partial.write_bytes(data)

@@ -31,6 +31,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 
+from burnish.scene.limits import reduce_angle
 from burnish.tools.usd_conventions import (JSON_KEY, fallback_roughness, get_exact, khr_to_transform2d, set_exact,
                                            shortest_float32, st_name, texcoord_of, transform2d_to_khr)
 from burnish.tools.usd_registry import NODE_ID, RENDER_CONTEXT
@@ -138,7 +139,7 @@ class _Network:
         shader = UsdShade.Shader.Define(self.stage, self.path.AppendChild(f"{slot}Transform"))
         shader.SetShaderId(TRANSFORM_2D)
         translation, degrees, scale = khr_to_transform2d(transform.get("offset", (0.0, 0.0)),
-                                                         transform.get("rotation", 0.0),
+                                                         reduce_angle(transform.get("rotation", 0.0)),
                                                          transform.get("scale", (1.0, 1.0)))
         shader.CreateInput("in", T.Float2).ConnectToSource(source)
         shader.CreateInput("translation", T.Float2).Set(Gf.Vec2f(*translation))
@@ -289,8 +290,10 @@ def write_material(stage, path, material: dict, *, image_asset, document: dict, 
             attribute.Set(value)
         elif isinstance(value, list):
             set_exact(attribute, Gf.Vec2f(*value), value)
+        elif key == "rotation":   # float32 input: the same angle in [−π, π] (2^64 rad does not fit)
+            set_exact(attribute, reduce_angle(value), value)
         else:
-            set_exact(attribute, value, value)
+            set_exact(attribute, float(value), value)
     for unknown in sorted(set(scratched) - KNOWN_EXTENSION_PROPERTIES):
         warn(f"{EXTENSION} property {unknown!r} is not a node input and is not converted")
     info = scratched.get("scratchTexture")
