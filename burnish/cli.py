@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from burnish import __version__
@@ -63,7 +64,12 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()   # a closed pipe shows up here, not at exit
+        return code
+    except BrokenPipeError:   # `burnish samples list | head`: the reader stopped; so do we, quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141            # what a shell reports for SIGPIPE (128 + 13)
     except UsageError as error:
         print(f"burnish: error: {error}", file=sys.stderr)
         return error.exit_code

@@ -19,6 +19,7 @@ import os
 from pathlib import Path
 
 from burnish.errors import UsageError
+from burnish.outputs import NewFiles
 
 GLTF_SUFFIXES = (".gltf", ".glb")
 USD_SUFFIXES = (".usda", ".usdc", ".usd", ".usdz")
@@ -34,7 +35,7 @@ def convert(source: str | os.PathLike, target: str | os.PathLike, *, copy_images
     Raises
     ------
     UsageError
-        Unsupported suffixes, the same format on both sides, a missing input or output folder,
+        Unsupported suffixes, the same format on both sides, a missing input,
         or an input that does not load (:class:`~burnish.scene.errors.SceneError`).
     """
     source, target = Path(source), Path(target)
@@ -48,14 +49,16 @@ def convert(source: str | os.PathLike, target: str | os.PathLike, *, copy_images
                          "convert goes from glTF to USD or from USD to glTF")
     if not source.is_file():
         raise UsageError(f"{source}: file not found")
-    if not target.parent.is_dir():
-        raise UsageError(f"{target.parent}: output folder not found")
+    if target.parent.exists() and not target.parent.is_dir():
+        raise UsageError(f"{target}: {target.parent} is a file, not a folder")
     if source.resolve() == target.resolve():
         raise UsageError(f"{target}: the output would overwrite the input")
-    if ins in GLTF_SUFFIXES:
-        from burnish.tools.usd_convert_from_gltf import gltf_to_usd
+    with NewFiles() as created:   # the output folder, made here, goes again if the conversion fails
+        created.folder(target.parent)
+        if ins in GLTF_SUFFIXES:
+            from burnish.tools.usd_convert_from_gltf import gltf_to_usd
 
-        return gltf_to_usd(source, target, copy_images=copy_images)
-    from burnish.tools.usd_convert_to_gltf import usd_to_gltf
+            return gltf_to_usd(source, target, copy_images=copy_images)
+        from burnish.tools.usd_convert_to_gltf import usd_to_gltf
 
-    return usd_to_gltf(source, target)
+        return usd_to_gltf(source, target)

@@ -31,7 +31,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import shutil
 import tempfile
 from pathlib import Path
 
@@ -332,10 +331,9 @@ def gltf_to_usd(source: Path, target: Path, *, copy_images: bool = True) -> list
             layer = Path(folder) / f"{target.stem}.usdc"
             writer = UsdWriter(gltf, layer, Path(folder))
             writer.write(layer)
-            partial = target.with_name(f".{target.stem}.partial.usdz")
-            if not UsdUtils.CreateNewUsdzPackage(Sdf.AssetPath(str(layer)), str(partial)):
-                raise UsageError(f"cannot write the package {target}")
-            shutil.move(partial, target)
+            with replace_from_temporary(target) as partial:
+                if not UsdUtils.CreateNewUsdzPackage(Sdf.AssetPath(str(layer)), str(partial)):
+                    raise UsageError(f"cannot write the package {target}")
     else:
         writer = UsdWriter(gltf, target, target.parent, copy_images=copy_images)
         with writer.created:   # a failure removes the images and folders written so far

@@ -94,8 +94,8 @@ def _check(args) -> None:
     output = Path(args.output)
     if output.suffix.lower() not in (".png", ".exr"):
         raise UsageError(f"{args.output}: output must end in .png or .exr")
-    if not output.parent.is_dir():
-        raise UsageError(f"{args.output}: folder {output.parent} does not exist")
+    if output.parent.exists() and not output.parent.is_dir():
+        raise UsageError(f"{args.output}: {output.parent} is a file, not a folder")
     asset = Path(args.asset)
     if asset.suffix.lower() not in ASSET_SUFFIXES:
         raise UsageError(f"{args.asset}: not a scene file (expected one of {', '.join(ASSET_SUFFIXES)})")
@@ -144,6 +144,9 @@ def run(args: argparse.Namespace) -> int:
     for warning in renderer.warnings:
         print(f"burnish render: warning: {warning}", file=sys.stderr)
     renderer.release()
-    write_image(args.output, image, args.exposure, args.tonemap)
+    from burnish.outputs import NewFiles, output_folder
+
+    with NewFiles() as created:   # the folder is made only now, and removed again if the write fails
+        write_image(output_folder(args.output, created), image, args.exposure, args.tonemap)
     print(f"wrote {args.output} ({width}x{height}, technique {args.technique}, {seconds:.2f} s)")
     return 0

@@ -63,6 +63,10 @@ def decode_file(path: Path) -> np.ndarray:
 
 def _check_kind(head: bytes) -> str:
     kind = sniff(head)
+    for name, signature in (("PNG", PNG_SIGNATURE), ("JPEG", JPEG_SIGNATURE)):
+        if kind is None and head and signature.startswith(head):   # the start of a signature, then nothing
+            raise ImageError(f"is a truncated or corrupt {name} image: it ends after {len(head)} bytes, "
+                             f"inside the {len(signature)}-byte {name} signature")
     if kind is None:
         raise ImageError(f"is not a PNG or JPEG image (first bytes {head[:4].hex(' ')}; "
                          "allowed: image/png, image/jpeg)")
@@ -77,7 +81,7 @@ def _decode(path: Path, kind: str) -> np.ndarray:
     config.attribute("oiio:UnassociatedAlpha", 1)
     image = oiio.ImageInput.open(os.fspath(path), config)
     if image is None:
-        raise ImageError(f"cannot decode the {kind.upper()} image: {first_line(oiio.geterror())}")
+        raise ImageError(f"is a truncated or corrupt {kind.upper()} image ({first_line(oiio.geterror())})")
     try:
         spec = image.spec()
         if max(spec.width, spec.height) > MAX_IMAGE_SIZE or min(spec.width, spec.height) < 1:
@@ -88,7 +92,7 @@ def _decode(path: Path, kind: str) -> np.ndarray:
         dtype = "uint16" if spec.format.basetype == oiio.UINT16 else "uint8"
         pixels = image.read_image(0, 0, 0, spec.nchannels, dtype)
         if pixels is None or image.has_error:
-            raise ImageError(f"cannot decode the {kind.upper()} image: {first_line(image.geterror())}")
+            raise ImageError(f"is a truncated or corrupt {kind.upper()} image ({first_line(image.geterror())})")
     finally:
         image.close()
         oiio.geterror()  # clear what libpng/libjpeg left behind, so it is not printed at exit

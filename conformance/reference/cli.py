@@ -60,14 +60,16 @@ def _render(args: argparse.Namespace) -> int:
     from burnish.scene.loading import load_any as load
 
     from .camera import framing_camera
-    from .output import write, write_preview
+    from burnish.outputs import NewFiles
+
+    from .output import SUFFIXES, write, write_preview
     from .render import render
 
     output = Path(args.output)
     if output.suffix.lower() != ".exr":
         raise UsageError(f"{output}: the output is a linear EXR; name it OUT.exr")
-    if not output.parent.is_dir():
-        raise UsageError(f"{output}: folder {output.parent} does not exist")
+    if output.parent.exists() and not output.parent.is_dir():
+        raise UsageError(f"{output}: {output.parent} is a file, not a folder")
     width, height = args.size
     _check_range("--size W", width, 1, 16384)
     _check_range("--size H", height, 1, 16384)
@@ -98,10 +100,16 @@ def _render(args: argparse.Namespace) -> int:
     result = render(scene, camera=camera, size=(width, height), supersample=args.supersample,
                     env_samples=args.spp, seed=args.seed, technique=args.technique, workers=args.workers,
                     progress=True)
-    paths = write(result, output.parent, output.name[:-len(output.suffix)])
-    if args.preview:
-        write_preview(args.preview, result.radiance, args.exposure)
-        paths["preview"] = Path(args.preview)
+    name = output.name[:-len(output.suffix)]
+    with NewFiles() as created:   # all of the outputs or none: a failure removes what was written
+        for suffix in SUFFIXES.values():
+            created.file(output.parent / f"{name}{suffix}")
+        if args.preview:
+            created.file(args.preview)
+        paths = write(result, output.parent, name)
+        if args.preview:
+            write_preview(args.preview, result.radiance, args.exposure)
+            paths["preview"] = Path(args.preview)
     meta = result.metadata
     samples = (f", {meta['env_samples_per_pixel']} environment samples per pixel" if meta["monte_carlo"] else "")
     print(f"{width} × {height}, {meta['rays_per_pixel']} rays per pixel{samples}: {meta['wall_time_s']:.2f} s")

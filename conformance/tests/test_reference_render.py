@@ -243,7 +243,7 @@ def test_cli_renders_an_asset(tmp_path, capsys):
 
 @pytest.mark.parametrize("arguments, message", [
     (["-o", "x.png"], "OUT.exr"),
-    (["-o", "missing/x.exr"], "does not exist"),
+    (["-o", "quad.gltf/x.exr"], "is a file, not a folder"),
     (["-o", "x.exr", "--spp", "0"], "--spp 0 is out of range"),
     (["-o", "x.exr", "--camera", "3"], "has 1 camera"),
     (["-o", "x.exr", "--env-intensity", "-1"], "below 0"),

@@ -491,7 +491,7 @@ def image_not_png(tmp_path):
     return path
 
 
-@case("/images/0", "image 0 cannot decode the PNG image")
+@case("/images/0", "image 0 is a truncated or corrupt PNG image")
 def image_truncated_png(tmp_path):
     path = write_clean(tmp_path)
     data = (tmp_path / "image0.png").read_bytes()

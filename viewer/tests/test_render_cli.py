@@ -72,7 +72,7 @@ def test_render_bad_arguments_exit_2(asset, tmp_path, capsys, argv, message):
 def test_render_bad_paths_exit_2(asset, tmp_path, capsys):
     for argv, message in ((["render", str(asset), "-o", str(tmp_path / "x.jpg")], "must end in .png or .exr"),
                           (["render", str(tmp_path / "none.gltf"), "-o", str(tmp_path / "x.png")], "file not found"),
-                          (["render", str(asset), "-o", str(tmp_path / "no" / "x.png")], "does not exist")):
+                          (["render", str(asset), "-o", str(asset / "x.png")], "is a file, not a folder")):
         assert main(argv) == 2
         assert message in capsys.readouterr().err
 
