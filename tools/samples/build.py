@@ -8,6 +8,7 @@ bytes; :func:`check` rebuilds into a temporary folder and compares file by file.
 
 from __future__ import annotations
 
+import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -100,9 +101,27 @@ def build(folder: Path = SAMPLES_DIR, only: list[str] | None = None, *, progress
           prune: bool = True) -> list[str]:
     """Write the samples into ``folder``; returns the relative paths written.
 
+    All or nothing: every file is made in a temporary folder beside ``folder`` and moved into
+    ``folder`` (one rename each) only once all were made, so a failure leaves ``folder`` as it was.
     A full build (no ``only``) also removes files under ``folder`` that it did not write
     (everything there is generated) when ``prune``.
     """
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=f".{folder.name}-build-", dir=folder.parent) as tmp:
+        made = Path(tmp)
+        written = _build_into(made, only, progress=progress)
+        for relative in written:
+            target = folder / relative
+            target.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(made / relative, target)
+    if plan(only).full and prune:
+        for stale in sorted(set(_files(folder)) - set(written)):
+            (folder / stale).unlink()
+    return written
+
+
+def _build_into(folder: Path, only: list[str] | None = None, *, progress: bool = False) -> list[str]:
+    """Write the samples into ``folder`` (a fresh one); returns the relative paths written."""
     p = plan(only)
     folder.mkdir(parents=True, exist_ok=True)
     written: list[str] = []
@@ -142,9 +161,6 @@ def build(folder: Path = SAMPLES_DIR, only: list[str] | None = None, *, progress
     finally:
         if bar is not None:
             bar.close()
-    if p.full and prune:
-        for stale in sorted(set(_files(folder)) - set(written)):
-            (folder / stale).unlink()
     return written
 
 
@@ -170,7 +186,7 @@ def check(folder: Path = SAMPLES_DIR, only: list[str] | None = None, *, progress
     so the verdict does not depend on the CPU."""
     with tempfile.TemporaryDirectory(prefix="burnish-samples-") as tmp:
         fresh = Path(tmp)
-        written = build(fresh, only, progress=progress, prune=False)
+        written = _build_into(fresh, only, progress=progress)
         stale, missing, notes = [], [], {}
         for relative in sorted(written):
             current = folder / relative
