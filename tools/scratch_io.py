@@ -17,6 +17,7 @@ import numpy as np
 
 from burnish import __version__
 from burnish.errors import UsageError
+from burnish.outputs import NewFiles
 
 from . import png
 from .scratches import GENERATOR_VERSION, ScratchMap, ScratchParams
@@ -99,40 +100,42 @@ def save(scratch: ScratchMap, params: ScratchParams, normal_path: str | os.PathL
     bits = scratch.normal.dtype.itemsize * 8
     written = []
     try:
-        png.write_png(normal_path, scratch.normal)
-        written.append(normal_path)
-        height_info = None
-        if height_path is not None:
-            if scratch.height is None:
-                raise ValueError("save(height_path=...) needs generate(..., height=True)")
-            if height_path.suffix.lower() == ".exr":
-                write_height_exr(height_path, scratch.height)
-                height_info = {"format": "exr float32, channel Y", "decode": "h = Y"}
-            else:
-                codes = encode_height_png(scratch.height, scratch.max_depth)
-                png.write_png(height_path, codes)
-                height_info = {"format": "png 16-bit gray", "pixels_sha256": pixels_sha256(codes),
-                               "decode": "h = (c / 65535 - 1) * max_depth"}
-            height_info = {"file": _relative(height_path, normal_path.parent), "units": "texels",
-                           "max_depth": scratch.max_depth} | height_info
-            written.append(height_path)
-        if sidecar:
-            side = sidecar_path(normal_path)
-            record = {
-                "generator": "burnish scratches",
-                "generator_version": GENERATOR_VERSION,
-                "burnish_version": __version__,
-                "params": params.to_json(),
-                "units": {"length": "texels", "height": "texels",
-                          "depth": "relative: pit depth d = depth * radius (1 = hemisphere)",
-                          "angle": "degrees, counter-clockwise from +x (image right), +Y up the image"},
-                "normal_map": {"file": normal_path.name, "bits": bits, "encoding": NORMAL_ENCODING,
-                               "pixels_sha256": pixels_sha256(scratch.normal)},
-                "height_map": height_info,
-                "regenerate": _regenerate_command(side, normal_path, height_info),
-            }
-            png.write_atomic(side, (json.dumps(record, indent=2, sort_keys=True) + "\n").encode())
-            written.append(side)
+        with NewFiles() as created:   # all files or none: a failure removes the ones already written
+            png.write_png(created.file(normal_path), scratch.normal)
+            written.append(normal_path)
+            height_info = None
+            if height_path is not None:
+                if scratch.height is None:
+                    raise ValueError("save(height_path=...) needs generate(..., height=True)")
+                if height_path.suffix.lower() == ".exr":
+                    write_height_exr(created.file(height_path), scratch.height)
+                    height_info = {"format": "exr float32, channel Y", "decode": "h = Y"}
+                else:
+                    codes = encode_height_png(scratch.height, scratch.max_depth)
+                    png.write_png(created.file(height_path), codes)
+                    height_info = {"format": "png 16-bit gray", "pixels_sha256": pixels_sha256(codes),
+                                   "decode": "h = (c / 65535 - 1) * max_depth"}
+                height_info = {"file": _relative(height_path, normal_path.parent), "units": "texels",
+                               "max_depth": scratch.max_depth} | height_info
+                written.append(height_path)
+            if sidecar:
+                side = sidecar_path(normal_path)
+                record = {
+                    "generator": "burnish scratches",
+                    "generator_version": GENERATOR_VERSION,
+                    "burnish_version": __version__,
+                    "params": params.to_json(),
+                    "units": {"length": "texels", "height": "texels",
+                              "depth": "relative: pit depth d = depth * radius (1 = hemisphere)",
+                              "angle": "degrees, counter-clockwise from +x (image right), +Y up the image"},
+                    "normal_map": {"file": normal_path.name, "bits": bits, "encoding": NORMAL_ENCODING,
+                                   "pixels_sha256": pixels_sha256(scratch.normal)},
+                    "height_map": height_info,
+                    "regenerate": _regenerate_command(side, normal_path, height_info),
+                }
+                text = json.dumps(record, indent=2, sort_keys=True) + "\n"
+                png.write_atomic(created.file(side), text.encode())
+                written.append(side)
     except OSError as error:
         raise UsageError(f"cannot write '{error.filename or normal_path}': {error.strerror}") from None
     return written

@@ -36,6 +36,7 @@ import numpy as np
 
 from burnish.tools.usd_conventions import BITANGENT_SIGNS, TANGENTS, st_name, st_to_uv
 
+from . import limits
 from .errors import SceneError
 from .model import Camera, Environment, Instance, Light, Primitive, Scene, Texture
 
@@ -375,7 +376,10 @@ class StageReader:
         parts_of = {str(prim.GetPath()): parts for prim, parts in meshes}
         for prim, kind in placed:
             world, name = self.world(prim), prim.GetName()
-            if kind == "mesh":
+            self._check_placement(prim, kind, world, parts_of.get(str(prim.GetPath()), []))
+            if kind == "mesh" and limits.squashed(world):
+                self.warn(f"<{prim.GetPath()}>: its world transform has a zero (or below 1e-9) scale: not drawn")
+            elif kind == "mesh":
                 for part in parts_of[str(prim.GetPath())]:
                     part.primitive.material = material_index.get(part.material)
                     scene.instances.append(Instance(primitive=part.primitive, world=world, node=str(prim.GetPath())))
@@ -384,12 +388,27 @@ class StageReader:
                 scene.cameras.append(camera_from_json(read_camera(prim, self.warn), world, name))
             else:
                 light = read_light(prim, self.warn)
+                intensity = light.get("intensity", 1.0) if light is not None else 0.0
+                if not 0.0 <= intensity <= limits.MAX_INTENSITY:   # exposure can make 2^1000 of anything
+                    self.fail(f"<{prim.GetPath()}>: intensity {intensity:.3g} (intensity × 2^exposure, in glTF "
+                              f"units) is outside 0 … {limits.MAX_INTENSITY:.0e}")
                 if light is not None:
                     scene.lights.append(light_from_json(light, world, name))
         if not scene.instances:
             self.warn("the stage draws no mesh")
         scene.warnings = self.warnings()
         return scene
+
+    def _check_placement(self, prim, kind: str, world: np.ndarray, parts: list[MeshPart]) -> None:
+        """The numeric rules of :mod:`burnish.scene.limits` (the glTF loader's too), by prim path."""
+        problem = limits.world_problem(world)
+        if problem is None and kind in ("camera", "light"):
+            problem = limits.frame_problem(world, kind)
+        if problem is None and kind == "mesh" and not limits.squashed(world):
+            problem = next(filter(None, (limits.reach_problem(part.primitive.positions, world)
+                                         for part in parts)), None)
+        if problem:
+            self.fail(f"<{prim.GetPath()}>: {problem}")
 
     def _check_tangents(self, prim, part: MeshPart, scene: Scene) -> None:
         material = scene.materials[part.primitive.material] if part.primitive.material is not None else None
