@@ -241,7 +241,14 @@ def usd_to_gltf(source: Path, target: Path) -> list[str]:
 
     layer_data = reader.stage.GetRootLayer().customLayerData
     if JSON_KEY in layer_data:
-        kept = json.loads(layer_data[JSON_KEY])
+        from burnish.tools.validate import loads   # nesting-limited: the kept JSON is the asset's
+
+        try:
+            kept = loads(layer_data[JSON_KEY])
+        except ValueError as error:               # malformed, or nested beyond json_limits.MAX_DEPTH
+            raise UsageError(f"{source}: customLayerData {JSON_KEY}: not the JSON burnish convert writes "
+                             f"({error})") from None
+        kept = kept if isinstance(kept, dict) else {}
         if "copyright" in kept:
             writer.json["asset"]["copyright"] = kept["copyright"]
         if "extras" in kept:

@@ -321,3 +321,24 @@ def test_truncated_png_is_called_truncated(tmp_path, capsys, keep):
     assert main(["render", str(asset), "-o", str(tmp_path / "x.exr"), *SIZE]) == 2
     error = capsys.readouterr().err
     assert "/images/0" in error and "truncated or corrupt PNG" in error and "not a PNG or JPEG" not in error
+
+
+@pytest.mark.parametrize("kept", ['{"extras": ' + "[" * 980 + "]" * 980 + "}", '{"extras": [1, '],
+                         ids=["980-deep", "malformed"])
+def test_usd_layer_with_hostile_kept_json_gives_a_clean_error(tmp_path, capsys, kept):
+    """customLayerData's copy of the glTF extras is the asset's text too: depth-limited, parsed cleanly."""
+    pytest.importorskip("pxr")
+    from pxr import Sdf
+
+    from burnish.tools.usd_conventions import JSON_KEY
+
+    asset = scratched_quad(tmp_path)
+    assert main(["convert", str(asset), str(tmp_path / "twin.usda")]) == 0
+    layer = Sdf.Layer.FindOrOpen(str(tmp_path / "twin.usda"))
+    layer.customLayerData = {**layer.customLayerData, JSON_KEY: kept}
+    layer.Save()
+    capsys.readouterr()
+    assert main(["convert", str(tmp_path / "twin.usda"), str(tmp_path / "back" / "quad.gltf")]) == 2
+    error = capsys.readouterr().err.strip()
+    assert f"customLayerData {JSON_KEY}" in error and "\n" not in error, error
+    assert not (tmp_path / "back").exists()
