@@ -178,7 +178,6 @@ def _gltf_using(bin_path: Path, root: Path) -> dict | None:
 
 FLOAT = 5126
 COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
-COMPONENT_BYTES = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
 
 
 def _buffer_difference(document: dict, old: bytes, new: bytes) -> str | None:
@@ -196,10 +195,8 @@ def _buffer_difference(document: dict, old: bytes, new: bytes) -> str | None:
         width = COMPONENTS[accessor["type"]] * 4
         stride = view.get("byteStride", width)
         start = view.get("byteOffset", 0) + accessor.get("byteOffset", 0)
-        for element in range(accessor["count"]) if stride != width else (0,):
-            begin = start + element * stride
-            end = begin + (width if stride != width else width * accessor["count"])
-            is_float[begin:end] = True
+        element_bytes = start + np.arange(accessor["count"])[:, None] * stride + np.arange(width)[None, :]
+        is_float[element_bytes.ravel()] = True
     a, b = np.frombuffer(old, np.uint8), np.frombuffer(new, np.uint8)
     exact = ~is_float
     for index, image in enumerate(document.get("images", [])):
@@ -215,18 +212,16 @@ def _buffer_difference(document: dict, old: bytes, new: bytes) -> str | None:
     if not np.array_equal(a[exact], b[exact]):
         first = int(np.flatnonzero(exact & (a != b))[0])
         return f"byte {first} (not float data) differs"
-    words = np.flatnonzero(is_float[::4]) * 4 if is_float.any() else np.zeros(0, int)
+    words = np.flatnonzero(is_float[::4])   # float32 data is 4-byte aligned (glTF 2.0 §3.6.2.4)
     if len(words):
-        fa = np.frombuffer(old, "<f4")[words // 4] if len(old) % 4 == 0 else _floats_at(old, words)
-        fb = np.frombuffer(new, "<f4")[words // 4] if len(new) % 4 == 0 else _floats_at(new, words)
-        ok, why = _stored_close(fa, fb)
+        ok, why = _stored_close(_float32_words(old)[words], _float32_words(new)[words])
         if not ok:
             return f"float32 data: {why}"
     return None
 
 
-def _floats_at(data: bytes, offsets: np.ndarray) -> np.ndarray:
-    return np.array([struct.unpack_from("<f", data, int(o))[0] for o in offsets], np.float32)
+def _float32_words(data: bytes) -> np.ndarray:
+    return np.frombuffer(data, "<f4", len(data) // 4)
 
 
 def _glb_difference(old: bytes, new: bytes) -> str | None:
