@@ -28,6 +28,10 @@ examples:
   burnish render scene.glb -o hi.png --size 1920 1080 --supersample 2 --exposure -1 --tonemap clamp
   burnish render scene.usda -o usd.png
       a USD stage (converted with `burnish convert`), through the same scene model
+  burnish render samples/khr-anisotropy-scratches.glb -o case.exr --size 160 80 --supersample 2 \
+      --env samples/environments/outdoor.exr --env-rotation 135 --no-lights --samples 512 --conformance-sampling
+      one conformance case by hand (burnish conform list --json gives every case's values;
+      burnish conform render does this for you)
 
 notes:
   Techniques: mdf = the spec (MDF deformation, default); normal-map = naive normal mapping
@@ -69,7 +73,14 @@ def register(subparsers) -> None:
     parser.add_argument("--tonemap", choices=TONEMAPS, default="pbr-neutral",
                         help="PNG only: pbr-neutral (Khronos PBR Neutral, default) or clamp")
     parser.add_argument("--supersample", type=int, default=1, metavar="K",
-                        help="render at K times the size and box-filter down (default 1, at most 8)")
+                        help="render at K times the size and box-filter down (default 1, at most 8): "
+                             "K × K samples at the stratum centres of each pixel")
+    parser.add_argument("--no-lights", action="store_true",
+                        help="leave the asset's KHR_lights_punctual lights off (environment-only cases); "
+                             "no headlight is added")
+    parser.add_argument("--conformance-sampling", action="store_true",
+                        help="read every texture bilinearly from its base level, ignoring the samplers' "
+                             "filters (spec §6.5, what the conformance cases require)")
     parser.set_defaults(func=run)
 
 
@@ -132,11 +143,14 @@ def run(args: argparse.Namespace) -> int:
     width, height = args.size
     view = choose_view(scene, width / height, args.camera,
                        tuple(args.orbit) if args.orbit is not None else None)
-    if not scene.lights and scene.environment is None:
+    if args.no_lights:
+        scene.lights = []
+    elif not scene.lights and scene.environment is None:
         scene.lights.append(headlight(view))
         print("burnish render: note: no lights and no --env: added a headlight", file=sys.stderr)
     settings = RenderSettings(width, height, technique=args.technique, deformation=args.deformation,
-                              samples=args.samples, supersample=args.supersample)
+                              samples=args.samples, supersample=args.supersample,
+                              conformance_sampling=args.conformance_sampling)
     renderer = Renderer(headless_context(), scene)
     start = time.perf_counter()
     image = renderer.render(view, settings)

@@ -12,32 +12,58 @@ from burnish.errors import CheckFailed, UsageError
 
 EPILOG = """\
 examples:
-  burnish conform run                          render every case with the reference viewer and judge it
-  burnish conform run --cases 'fig1*' --report out/conform
-  burnish conform check renders/               judge images another engine rendered (ID.exr per case)
-  burnish conform check renders/ --png         ... or sRGB PNGs (ID.png, exposure 0, no tone map)
+  burnish conform list                         one line per case (id, levels, size, lighting)
+  burnish conform list --json > manifest.json  every case with every value resolved (the contract)
+  burnish conform render 'fig12*' -o renders/  render cases with the reference viewer, by the contract
+  burnish conform check renders/               judge the images of any engine (ID.exr per case)
+  burnish conform check renders/ --level punctual   an engine without environment lighting
+  burnish conform run --cases 'fig1*' --report out/conform   render + check in one step
   burnish conform regenerate --cases 'hard-*'  re-render references with the CPU reference renderer
 
-Cases are conformance/cases/*.json; references conformance/references/. Exit status: 0 when
-every case passes, 1 when one fails, 2 on bad input.
+Cases are conformance/cases/*.json, references conformance/references/; the contract (camera,
+pixel grid, environment mapping, texture filtering, output) is conformance/README.md and spec
+§6.4. Levels: punctual, environment, usd (a claim judges the cases whose levels it includes).
+Exit status: 0 when every judged case passes, 1 when one fails, 2 on bad input.
 """
 
 
 def register(subparsers) -> None:
+    from .manifest import DEFAULT_CLAIM, LEVELS
+
     parser = subparsers.add_parser("conform", help="the rendering conformance suite",
-                                   description="Render, check and regenerate the conformance cases.",
+                                   description="List, render, check and regenerate the conformance cases.",
                                    epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(title="conform commands", metavar="WHAT", required=True)
-    run = sub.add_parser("run", help="render every case with the reference viewer and compare",
+    listing = sub.add_parser("list", help="the cases, with every rendering parameter resolved",
+                             epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    listing.add_argument("--json", action="store_true", help="print the manifest as JSON (conformance/README.md)")
+    listing.add_argument("--cases", metavar="GLOB", help="case ids to list (default: all, USD twins included)")
+    listing.set_defaults(func=_list)
+    render = sub.add_parser("render", help="render cases with the reference viewer into a folder check accepts",
+                            epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    render.add_argument("patterns", metavar="CASE", nargs="*", help="case ids or globs (default: every case)")
+    render.add_argument("-o", "--output", metavar="DIR", required=True, help="folder for ID.exr (created)")
+    render.add_argument("--technique", choices=("mdf", "normal-map", "none"),
+                        help="override the cases' technique (normal-map: the naive baseline, which fails)")
+    render.add_argument("--texture-filtering", choices=("bilinear-base-level", "trilinear"),
+                        default="bilinear-base-level",
+                        help="bilinear-base-level (spec §6.5, default) or trilinear mipmapping (fails; "
+                             "for the diagnosis)")
+    render.set_defaults(func=_render)
+    run = sub.add_parser("run", help="render every case with the reference viewer and check it",
                          epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    _common(run)
+    run.add_argument("--cases", metavar="GLOB", help="case ids to run (default: all, USD twins included)")
+    run.add_argument("-o", "--output", metavar="DIR", help="keep the rendered ID.exr here (default: a temporary folder)")
+    _report(run)
     run.set_defaults(func=_run)
-    check = sub.add_parser("check", help="compare a folder of images rendered by another engine",
+    check = sub.add_parser("check", help="judge a folder of images rendered by any engine",
                            epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    check.add_argument("folder", metavar="DIR", help="ID.exr (linear radiance) per case id, or ID.png with --png")
-    check.add_argument("--png", action="store_true",
-                       help="read ID.png: 8- or 16-bit sRGB-encoded linear radiance, exposure 0, no tone map")
-    _common(check)
+    check.add_argument("folder", metavar="DIR", help="ID.exr (linear radiance, RGB) per judged case id")
+    check.add_argument("--cases", metavar="GLOB", help="case ids to judge (default: every case of the claim)")
+    check.add_argument("--level", action="append", choices=LEVELS, metavar="LEVEL",
+                       help=f"a feature level claimed ({', '.join(LEVELS)}; repeat for several; default "
+                            f"{' + '.join(DEFAULT_CLAIM)}): the cases whose levels all lie in the claim are judged")
+    _report(check)
     check.set_defaults(func=_check)
     regen = sub.add_parser("regenerate", help="re-render the stored references with the CPU reference renderer",
                            epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -48,8 +74,7 @@ def register(subparsers) -> None:
     regen.set_defaults(func=_regenerate)
 
 
-def _common(parser):
-    parser.add_argument("--cases", metavar="GLOB", help="case ids to run (default: all)")
+def _report(parser):
     parser.add_argument("--report", metavar="DIR", help="write results.json and index.html (+ PNGs) here")
     parser.add_argument("--no-flip", action="store_true", help=argparse.SUPPRESS)
 
@@ -111,24 +136,82 @@ def _finish(comparisons):
     return 0
 
 
-def _run(args) -> int:
+def _select(patterns, twins=True):
+    """The cases matching any of ``patterns`` (globs; all when empty), in case order, once each."""
     from .cases import load_cases
+
+    if not patterns:
+        return load_cases(twins=twins)
+    chosen = {}
+    for pattern in patterns:
+        for case in load_cases(pattern, twins=twins):
+            chosen[case.id] = case
+    return [c for c in load_cases(twins=twins) if c.id in chosen]
+
+
+def _list(args) -> int:
+    from .manifest import case_levels, check_finite, manifest
+
+    cases = _select([args.cases] if args.cases else [])
+    if args.json:
+        data = manifest(cases)
+        for entry in data["cases"]:
+            check_finite(entry)
+        print(json.dumps(data, indent=1, ensure_ascii=False))
+        return 0
+    for case in cases:
+        env = case.data["environment"]
+        light = ("lights" if case.data["lights"] else "no lights") + (
+            f" + {Path(env['file']).stem} {env['rotationDegrees']:g}° ×{env['intensity']:g}" if env else "")
+        print(f"{case.id:46} {','.join(case_levels(case)):22} {case.size[0]:>3}×{case.size[1]:<3} "
+              f"N={case.data['supersample']}  {light}")
+    print(f"{len(cases)} cases; burnish conform list --json for every parameter")
+    return 0
+
+
+def render_cases(cases, folder: Path, technique=None, texture_filtering="bilinear-base-level", stream=None):
+    """Render ``cases`` with the reference viewer into ``folder``/ID.exr; returns {id: seconds}."""
+    from burnish.exr import write_exr
+
     from .viewer import render_case
 
-    cases = load_cases(args.cases)
-    return _finish(judge(cases, render_case, args.report, not args.no_flip))
+    stream = sys.stdout if stream is None else stream
+    folder.mkdir(parents=True, exist_ok=True)
+    seconds = {}
+    for number, case in enumerate(cases, 1):
+        start = time.perf_counter()
+        image = render_case(case, technique=technique, texture_filtering=texture_filtering)
+        write_exr(folder / f"{case.id}.exr", image, error=UsageError)
+        seconds[case.id] = time.perf_counter() - start
+        print(f"[{number}/{len(cases)}] {case.id}: {seconds[case.id]:.1f} s", file=stream, flush=True)
+    return seconds
 
 
-def read_candidate(folder: Path, case_id: str, png: bool):
-    """The candidate image of ``case_id`` in ``folder``: ID.exr (linear) or ID.png (sRGB transfer)."""
-    if png:
-        path = folder / f"{case_id}.png"
-        if not path.is_file():
-            raise UsageError(f"{path}: missing (one image per case id)")
-        return srgb_png_to_linear(path)
+def _render(args) -> int:
+    cases = _select(args.patterns)
+    folder = Path(args.output)
+    seconds = render_cases(cases, folder, args.technique, args.texture_filtering)
+    print(f"wrote {len(cases)} image(s) to {folder} in {sum(seconds.values()):.1f} s; "
+          f"judge them with: burnish conform check {folder}" + (" --level usd --level punctual --level environment"
+                                                                if any(c.original for c in cases) else ""))
+    return 0
+
+
+def _run(args) -> int:
+    import tempfile
+
+    cases = _select([args.cases] if args.cases else [])
+    with tempfile.TemporaryDirectory(prefix="burnish-conform-") as tmp:
+        folder = Path(args.output) if args.output else Path(tmp)
+        render_cases(cases, folder)
+        return _finish(judge(cases, lambda case: read_candidate(folder, case.id), args.report, not args.no_flip))
+
+
+def read_candidate(folder: Path, case_id: str):
+    """The candidate image of ``case_id`` in ``folder``: ID.exr, linear radiance, RGB (alpha ignored)."""
     path = folder / f"{case_id}.exr"
     if not path.is_file():
-        raise UsageError(f"{path}: missing (one linear EXR per case id)")
+        raise UsageError(f"{path}: missing (one linear EXR per case id; burnish conform list names them)")
     from burnish.conformance.reference.output import read_exr
 
     image = read_exr(path)
@@ -137,28 +220,18 @@ def read_candidate(folder: Path, case_id: str, png: bool):
     return image[..., :3]
 
 
-def srgb_png_to_linear(path):
-    """Decode an 8/16-bit PNG with the IEC 61966-2-1 sRGB curve to linear values in [0, 1] (exposure 0)."""
-    import numpy as np
-
-    from burnish.tools.png import read_png
-
-    pixels = read_png(path)
-    if pixels.ndim == 2:
-        pixels = np.repeat(pixels[..., None], 3, axis=-1)
-    x = pixels[..., :3].astype(np.float64) / (65535.0 if pixels.dtype == np.uint16 else 255.0)
-    return np.where(x <= 0.04045, x / 12.92, ((x + 0.055) / 1.055) ** 2.4)
-
-
 def _check(args) -> int:
-    from .cases import load_cases
+    from .manifest import DEFAULT_CLAIM, judged_in
 
     folder = Path(args.folder)
     if not folder.is_dir():
         raise UsageError(f"{folder}: no such folder")
-    cases = load_cases(args.cases, twins=False)   # another engine's images: one per case file
-    return _finish(judge(cases, lambda case: read_candidate(folder, case.id, args.png), args.report,
-                         not args.no_flip))
+    claim = tuple(args.level) if args.level else DEFAULT_CLAIM
+    cases = [c for c in _select([args.cases] if args.cases else []) if judged_in(c, claim)]
+    if not cases:
+        raise UsageError(f"no case of the claim {' + '.join(claim)} matches {args.cases!r}")
+    print(f"claim: {' + '.join(claim)} ({len(cases)} cases)")
+    return _finish(judge(cases, lambda case: read_candidate(folder, case.id), args.report, not args.no_flip))
 
 
 def _regenerate(args) -> int:

@@ -12,24 +12,37 @@ from __future__ import annotations
 DEFAULT_SAMPLES = 256
 
 
-def render_case(case, programs=None, scene_hook=None, technique=None):
+#: Texture filtering of :func:`render_case`: the contract's (§6.5), or trilinear mipmapping as a
+#: normal engine does it (to measure what the contract's rule is worth; it fails cases).
+TEXTURE_FILTERINGS = ("bilinear-base-level", "trilinear")
+GL_LINEAR, GL_LINEAR_MIPMAP_LINEAR = 0x2601, 0x2703
+
+
+def render_case(case, programs=None, scene_hook=None, technique=None, texture_filtering="bilinear-base-level"):
     """(H, W, 3) float32 linear radiance of ``case`` drawn by the viewer.
 
     programs : a ProgramCache to use (mutants pass one built on a modified shader folder)
     scene_hook : called with the loaded scene before drawing (mutants that corrupt the scene)
     technique : overrides the case's technique (mutants: naive normal mapping)
+    texture_filtering : one of :data:`TEXTURE_FILTERINGS`
     """
     from burnish.viewer.camera import choose_view
     from burnish.viewer.renderer import Renderer, RenderSettings, headless_context
 
+    if texture_filtering not in TEXTURE_FILTERINGS:
+        raise ValueError(f"texture_filtering {texture_filtering!r} is not one of {TEXTURE_FILTERINGS}")
     scene = case.scene()
+    trilinear = texture_filtering == "trilinear"
+    if trilinear:   # every texture's sampler asks for trilinear mipmapping (the viewer builds mipmaps)
+        for texture in _textures(scene):
+            texture.min_filter, texture.mag_filter = GL_LINEAR_MIPMAP_LINEAR, GL_LINEAR
     if scene_hook is not None:
         scene_hook(scene)
     width, height = case.size
     view = choose_view(scene, width / height, case.data["camera"])
     settings = RenderSettings(width, height, technique=technique or case.data["technique"],
                               samples=case.data.get("viewer", {}).get("samples", DEFAULT_SAMPLES),
-                              supersample=case.data["supersample"], conformance_sampling=True,
+                              supersample=case.data["supersample"], conformance_sampling=not trilinear,
                               use_environment=scene.environment is not None)
     ctx = headless_context()
     renderer = Renderer(ctx, scene, programs=programs)
@@ -38,3 +51,19 @@ def render_case(case, programs=None, scene_hook=None, technique=None):
     finally:
         renderer.release()
     return image[..., :3].copy()
+
+
+def _textures(scene):
+    """Every distinct Texture the scene's materials read."""
+    seen = {}
+    for material in scene.materials:
+        refs = [material.base_color_texture, material.metallic_roughness_texture, material.normal_texture,
+                material.occlusion_texture, material.emissive_texture]
+        if material.scratched is not None:
+            refs.append(material.scratched.scratch)
+        if material.anisotropy is not None:
+            refs.append(material.anisotropy.texture)
+        for ref in refs:
+            if ref is not None:
+                seen[id(ref.texture)] = ref.texture
+    return list(seen.values())
