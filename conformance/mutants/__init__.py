@@ -25,8 +25,18 @@ The bugs (:data:`MUTANTS`, in this order):
 - ``ignored-scale``: ``scratchTexture.scale`` taken as 1 (eq. (16)).
 - ``dropped-clamp``: the |Δ| ≤ 0.99 clamp of eq. (19) left out.
 
-The suite must fail at least one case for every mutant while the unmodified viewer passes all
-(conformance/tests/test_conform_run.py).
+Environment lighting (:data:`ENVIRONMENT_MUTANTS`; they change nothing under punctual lights):
+
+- ``pdf-without-jacobian``: the deformed sampler's pdf without the forward warp's Jacobian
+  (eq. (28): pdf(h') = pdf(h) z(p') / (z(p) |J_T(p)|), the |J_T| dropped).
+- ``flipped-environment-rotation``: the environment turned by −rotation (R_y(+rotation) d looked up
+  instead of R_y(−rotation) d).
+- ``lod-off-by-one``: filtered importance sampling reads one mip level coarser than its footprint.
+- ``flipped-environment-rows``: the map loaded upside down (row 0 taken as the nadir).
+
+The suite must fail at least one case for every mutant, and at least one environment-only case
+(``lights: false``) for every mutant that changes environment shading, while the unmodified
+viewer passes (conformance/tests/test_conform_run.py).
 """
 
 from __future__ import annotations
@@ -46,6 +56,17 @@ class Mutant:
     #: define → define applied to every program's define list.
     defines: dict = field(default_factory=dict)
     technique: str | None = None
+    #: called with the loaded scene before drawing (bugs of a loader rather than a shader).
+    scene_hook: object = None
+    #: whether the bug can change environment lighting (all but none do).
+    environment: bool = True
+    #: whether the bug can change punctual lighting.
+    punctual: bool = True
+
+
+def _flip_environment_rows(scene):
+    if scene.environment is not None:
+        scene.environment.image = scene.environment.image[::-1].copy()
 
 
 MUTANTS = (
@@ -76,12 +97,29 @@ MUTANTS = (
                      "return rotateDelta(delta, u_ScratchedAniso_scratchRotation, u_ScratchedAniso_scratchScaleSign);"),)),
 )
 
+ENVIRONMENT_MUTANTS = (
+    Mutant("pdf-without-jacobian", "the deformed sampler's pdf without |J_T(p)| (eq. (28))", punctual=False,
+           patches=(("sampling.glsl", "float pdf = h.w * zw / (h.z * abs(jacobian));",
+                     "float pdf = h.w * zw / h.z;"),)),
+    Mutant("flipped-environment-rotation", "the environment turned the other way about +Y", punctual=False,
+           patches=(("environment.glsl", "return vec3(cs.x * d.x - cs.y * d.z, d.y, cs.y * d.x + cs.x * d.z);",
+                     "return vec3(cs.x * d.x + cs.y * d.z, d.y, -cs.y * d.x + cs.x * d.z);"),)),
+    Mutant("lod-off-by-one", "filtered importance sampling one mip level too coarse", punctual=False,
+           patches=(("ibl.glsl", "return clamp(0.5 * log2(omegaS / omegaP) + FIS_LOD_BIAS, 0.0, u_Environment_maxLod);",
+                     "return clamp(0.5 * log2(omegaS / omegaP) + FIS_LOD_BIAS + 1.0, 0.0, u_Environment_maxLod);"),)),
+    Mutant("flipped-environment-rows", "the environment map read upside down (row 0 as the nadir)", punctual=False,
+           scene_hook=_flip_environment_rows),
+)
+
+#: Every planted bug.
+ALL_MUTANTS = MUTANTS + ENVIRONMENT_MUTANTS
+
 
 def by_name(name: str) -> Mutant:
-    for mutant in MUTANTS:
+    for mutant in ALL_MUTANTS:
         if mutant.name == name:
             return mutant
-    raise KeyError(f"no mutant {name!r}; known: {', '.join(m.name for m in MUTANTS)}")
+    raise KeyError(f"no mutant {name!r}; known: {', '.join(m.name for m in ALL_MUTANTS)}")
 
 
 def shader_folder(mutant: Mutant, folder: Path) -> Path:
@@ -121,7 +159,7 @@ def candidate_function(mutant: Mutant):
         with tempfile.TemporaryDirectory(prefix=f"burnish-mutant-{mutant.name}-") as tmp:
             cache = program_cache(mutant, headless_context(), Path(tmp))
             try:
-                return render_case(case, programs=cache, technique=mutant.technique)
+                return render_case(case, programs=cache, technique=mutant.technique, scene_hook=mutant.scene_hook)
             finally:
                 cache.release()
 

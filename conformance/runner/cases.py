@@ -107,6 +107,12 @@ def validate_case(data: dict, where: str) -> None:
     env = data["environment"]
     if env is not None and not (ROOT / env["file"]).is_file():
         raise UsageError(f"{where}: /environment/file: {env['file']} does not exist")
+    from .budget import missing_parts
+
+    missing = missing_parts(data["tolerance"], env is not None)
+    if missing:
+        raise UsageError(f"{where}: /tolerance/parts: {', '.join(missing)} required "
+                         f"({'a Monte Carlo case' if env is not None else 'every case'}; conformance/README.md, Tolerances)")
 
 
 def load_case(path: Path) -> Case:

@@ -63,6 +63,9 @@ def register(subparsers) -> None:
     check.add_argument("--level", action="append", choices=LEVELS, metavar="LEVEL",
                        help=f"a feature level claimed ({', '.join(LEVELS)}; repeat for several; default "
                             f"{' + '.join(DEFAULT_CLAIM)}): the cases whose levels all lie in the claim are judged")
+    check.add_argument("--no-diagnose", action="store_true",
+                       help="on failure, do not re-render the case with the reference viewer in known wrong "
+                            "configurations (mipmaps, sRGB scratch map) to name the likely cause")
     _report(check)
     check.set_defaults(func=_check)
     regen = sub.add_parser("regenerate", help="re-render the stored references with the CPU reference renderer",
@@ -92,10 +95,13 @@ def _table(comparisons, seconds=None) -> str:
     return "\n".join(lines)
 
 
-def judge(cases, candidate_of, report=None, with_flip=True, stream=None):
+def judge(cases, candidate_of, report=None, with_flip=True, stream=None, diagnose=False):
     """Compare each case's candidate (``candidate_of(case)`` → (H, W, 3) or an exception) with its
-    reference; print the table, write the report; returns the list of Comparisons."""
+    reference; print the table, write the report; returns the list of Comparisons. With
+    ``diagnose``, a failing case is re-rendered in the known wrong configurations
+    (:func:`.diagnose.diagnose_by_rendering`) to name the likely cause."""
     from .compare import Comparison, compare
+    from .diagnose import diagnose_by_rendering
     from .references import load_reference
 
     stream = sys.stdout if stream is None else stream
@@ -113,6 +119,15 @@ def judge(cases, candidate_of, report=None, with_flip=True, stream=None):
         result = compare(case.id, ref.radiance, candidate, ref.coverage, case.tolerance, ref.variance,
                          with_flip=with_flip)
         result.stats["seconds"] = round(seconds[case.id], 3)
+        if diagnose and not result.passed and "fail_share_interior" in result.stats:
+            def share_against(case, image, ref=ref, candidate=candidate):
+                return compare(case.id, image, candidate, ref.coverage, case.tolerance, ref.variance,
+                               with_flip=False).stats["fail_share_interior"]
+
+            causes = diagnose_by_rendering(case, candidate, result.stats["fail_share_interior"], share_against)
+            if causes:
+                result.reasons.append("likely cause: " + " | ".join(causes))
+                result.stats.setdefault("likely_causes", []).extend(causes)
         comparisons.append(result)
         images[case.id] = (ref.radiance, candidate)
     print(_table(comparisons, seconds), file=stream)
@@ -231,7 +246,8 @@ def _check(args) -> int:
     if not cases:
         raise UsageError(f"no case of the claim {' + '.join(claim)} matches {args.cases!r}")
     print(f"claim: {' + '.join(claim)} ({len(cases)} cases)")
-    return _finish(judge(cases, lambda case: read_candidate(folder, case.id), args.report, not args.no_flip))
+    return _finish(judge(cases, lambda case: read_candidate(folder, case.id), args.report, not args.no_flip,
+                         diagnose=not args.no_diagnose))
 
 
 def _regenerate(args) -> int:

@@ -1,24 +1,27 @@
 """Judging a candidate image against a stored reference.
 
-Per pixel channel, with r the reference, c the candidate and the case's tolerances:
+Per pixel channel, with r the reference, c the candidate and the case's budget
+(:mod:`.budget`, ``tolerance.parts``):
 
-    |c − r| ≤ abs + rel·|r| + k·sqrt(var_ref + var_cand)
+    |c − r| ≤ Σ_parts (abs + rel·|r|) + k·sqrt(var_ref + var_cand)
 
 The last term exists in Monte Carlo cases only (a per-pixel z-test against the reference's stored
 variance, Mitsuba style). The candidate's own variance is not known for an image another engine
 rendered; we estimate it as equal to the reference's (var_cand = var_ref: an engine rendering the
-same case with a comparable budget). A deterministic candidate (the viewer's fixed sample set) has
-no noise but a bias of the same order, which the same allowance covers.
+same case with a comparable budget).
 
 A pixel fails when any of its channels fails. Edge pixels (coverage mask: silhouettes, creases,
-two primitives in one pixel) use the case's ``edge`` bound, since rasterization and ray casting
-cover a partial pixel differently; interior and background pixels use ``interior``. The case
-passes when the failing share of each class stays within ``failShare``, the mean FLIP within
-``flip.mean``, and the candidate is finite everywhere (NaN or Inf fails the case outright).
+two primitives in one pixel) add the ``edgeCoverage`` part, since rasterization and ray casting
+cover a partial pixel differently. Pixels inside a ``tolerance.regions`` box are judged by the
+box's mean instead. The case passes when the failing share of each class stays within
+``failShare``, every region's mean within its bound, and the candidate is finite everywhere (NaN
+or Inf fails the case outright). On failure, :func:`diagnose` names the likely causes from the
+error pattern (clipping, mipmapped or blurred textures, a systematic shift).
 
-Statistics (reported, not judged except FLIP's mean): OpenImageIO ``ImageBufAlgo.compare``
-(mean, RMS, max error with its pixel, counts over :data:`OIIO_WARN` and :data:`OIIO_FAIL`) and
-NVIDIA FLIP in HDR mode with :data:`FLIP_PARAMETERS` pinned (mean and the 99th percentile).
+Statistics (reported, not judged): OpenImageIO ``ImageBufAlgo.compare`` (mean, RMS, max error
+with its pixel, counts over :data:`OIIO_WARN` and :data:`OIIO_FAIL`) and NVIDIA FLIP in HDR mode
+with :data:`FLIP_PARAMETERS` pinned (mean and the 99th percentile). FLIP is a perceptual figure
+for the report; no budget part can be stated in its units, so it decides nothing.
 """
 
 from __future__ import annotations
@@ -115,15 +118,20 @@ def flip_map(reference: np.ndarray, candidate: np.ndarray) -> tuple[np.ndarray, 
 
 def allowance(reference, variance, tolerance, coverage) -> np.ndarray:
     """The per-channel bound (H, W, 3) of the module docstring."""
-    interior, edge = tolerance["interior"], tolerance["edge"]
-    is_edge = (coverage == EDGE)[..., None]
-    absolute = np.where(is_edge, edge["abs"], interior["abs"])
-    relative = np.where(is_edge, edge["rel"], interior["rel"])
-    bound = absolute + relative * np.abs(reference)
-    if variance is not None:
-        k = tolerance["zScore"]["k"]
-        bound = bound + k * np.sqrt(2.0 * np.maximum(variance, 0.0))   # var_cand estimated = var_ref
-    return bound
+    from .budget import allowance as budget_allowance
+
+    return budget_allowance(reference, variance, tolerance, coverage == EDGE)
+
+
+def region_masks(tolerance: dict, shape) -> list:
+    """[(region, (H, W) bool mask)] of the case's ``tolerance.regions`` (box = [x0, y0, x1, y1), pixels)."""
+    out = []
+    for region in tolerance.get("regions", []):
+        x0, y0, x1, y1 = region["box"]
+        mask = np.zeros(shape[:2], bool)
+        mask[y0:y1, x0:x1] = True
+        out.append((region, mask))
+    return out
 
 
 def compare(case_id: str, reference, candidate, coverage, tolerance: dict, variance=None,
@@ -134,6 +142,9 @@ def compare(case_id: str, reference, candidate, coverage, tolerance: dict, varia
     coverage : (H, W) uint8 (0 background, 1 edge, 2 interior)
     variance : (H, W, 3) of the reference's pixel estimate, or None (deterministic case)
     """
+    from .budget import missing_parts
+    from .diagnose import diagnose
+
     reference = _check_image("reference", reference).astype(np.float64)
     try:
         candidate = _check_image("candidate", candidate, reference.shape).astype(np.float64)
@@ -148,16 +159,27 @@ def compare(case_id: str, reference, candidate, coverage, tolerance: dict, varia
         result.fail_mask = ~finite
         result.stats = {"nonfinite_pixels": int((~finite).sum())}
         return result
-    if variance is not None and tolerance.get("zScore") is None:
-        raise ValueError(f"{case_id}: a Monte Carlo reference needs tolerance.zScore")
-    bound = allowance(reference, variance if variance is not None else None, tolerance, coverage)
+    missing = missing_parts(tolerance, variance is not None)
+    if missing:
+        raise ValueError(f"{case_id}: tolerance.parts lacks {', '.join(missing)}")
+    bound = allowance(reference, variance, tolerance, coverage)
     diff = np.abs(candidate - reference)
     ratio = diff / np.maximum(bound, 1e-30)
     fail = np.any(diff > bound, axis=-1)
+    judged = np.ones(fail.shape, bool)
+    for region, mask in region_masks(tolerance, reference.shape):
+        judged &= ~mask
+        ref_mean, cand_mean = reference[mask].mean(axis=0), candidate[mask].mean(axis=0)
+        limit = region["mean"]["abs"] + region["mean"]["rel"] * np.abs(ref_mean)
+        if np.any(np.abs(cand_mean - ref_mean) > limit):
+            result.passed = False
+            result.reasons.append(f"region {region['box']}: mean {np.round(cand_mean, 4).tolist()} vs reference "
+                                  f"{np.round(ref_mean, 4).tolist()} (bound {np.round(limit, 4).tolist()})")
+    fail &= judged
     is_edge = coverage == EDGE
-    counts = {"interior": int((~is_edge).sum()), "edge": int(is_edge.sum())}
-    shares = {"interior": float(fail[~is_edge].mean()) if counts["interior"] else 0.0,
-              "edge": float(fail[is_edge].mean()) if counts["edge"] else 0.0}
+    counts = {"interior": int((~is_edge & judged).sum()), "edge": int((is_edge & judged).sum())}
+    shares = {"interior": float(fail[~is_edge & judged].mean()) if counts["interior"] else 0.0,
+              "edge": float(fail[is_edge & judged].mean()) if counts["edge"] else 0.0}
     limit = tolerance["failShare"]
     for cls in ("interior", "edge"):
         if shares[cls] > limit[cls]:
@@ -168,7 +190,7 @@ def compare(case_id: str, reference, candidate, coverage, tolerance: dict, varia
              "fail_share_edge": shares["edge"], "fail_pixels": int(fail.sum()),
              "max_abs_error": float(diff[index]), "max_abs_error_pixel": [int(index[1]), int(index[0])],
              "max_ratio": float(ratio.max()),
-             "p99_abs_error_interior": float(np.percentile(diff[~is_edge], 99)) if counts["interior"] else 0.0}
+             "p99_abs_error_interior": float(np.percentile(diff[~is_edge], 99)) if (~is_edge).any() else 0.0}
     stats.update(oiio_stats(reference, candidate))
     if with_flip:
         fmap, mean = flip_map(reference, candidate)
@@ -176,9 +198,11 @@ def compare(case_id: str, reference, candidate, coverage, tolerance: dict, varia
         stats[f"flip_p{FLIP_PERCENTILE:g}"] = float(np.percentile(fmap, FLIP_PERCENTILE))
         stats["flip_max"] = float(fmap.max())
         result.flip_map = fmap
-        if mean > tolerance["flip"]["mean"]:
-            result.passed = False
-            result.reasons.append(f"mean FLIP {mean:.4f} > {tolerance['flip']['mean']:.4f}")
+    if not result.passed:
+        causes = diagnose(reference, candidate, fail, coverage)
+        if causes:
+            result.reasons.append("likely cause: " + " | ".join(causes))
+            stats["likely_causes"] = causes
     result.stats = stats
     result.fail_mask = fail
     result.error = np.max(ratio, axis=-1).astype(np.float32)

@@ -1,0 +1,132 @@
+"""Likely causes of a failed case, read from the error pattern (``conform check`` prints them).
+
+Each rule looks at the failing pixels only and fires on a signature that the planted bugs and
+the deliberately wrong renders of ``conformance/tests/test_conform_diagnose.py`` produce:
+
+- **clipping**: the candidate never exceeds a ceiling near 1 (or its maximum) while the reference
+  does where pixels fail: the image was tone mapped, display encoded or clamped before writing;
+- **textures filtered too wide**: the candidate has clearly less pixel-to-pixel detail than the
+  reference where it fails (high-pass energy below :data:`BLUR_RATIO`): mipmapping (trilinear),
+  anisotropic filtering or a blurred scratch map, where §6.5 asks for bilinear sampling of the
+  base level;
+- **a systematic shift**: nearly all failing pixels err in one direction (:data:`ONE_SIDED`):
+  an energy-level error (normalization, Fresnel, intensity or unit of a light or the
+  environment, an sRGB decode of a linear map such as the scratch map, eq. (16)).
+
+The image rules cannot tell a mipmapped scratch map from a wrong one: mipmapping does not blur the
+image, it shortens Δ where the map is minified. So :func:`diagnose_by_rendering` also renders the
+failing case with the reference viewer in each known wrong configuration (:data:`FAULTS`:
+trilinear mipmapping; the scratch map decoded as sRGB) and names a configuration when the
+candidate agrees with it far better than with the reference (:data:`MATCH_FACTOR`). That needs GL
+(EGL, as ``burnish render``); without it the rendering diagnosis is skipped with a note.
+
+The diagnosis is a hint for the implementer, not part of the verdict.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Rec. 709 luminance weights.
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
+#: A ceiling counts as clipping when this share of the failing pixels whose reference exceeds it
+#: sit at it (within :data:`CEILING_SLACK` relative).
+CLIPPED_SHARE = 0.5
+CEILING_SLACK = 2e-3
+#: High-pass energy of the candidate over the reference's, over the failing pixels, below which
+#: the candidate counts as blurred. Trilinear mipmapping of the cases' textures measures 0.3–0.7
+#: here (the test records the figures); bilinear base-level renders measure 0.97–1.03.
+BLUR_RATIO = 0.8
+#: Share of failing pixels erring in the same direction that makes a shift systematic.
+ONE_SIDED = 0.85
+#: Fewest failing pixels for a pattern to mean anything.
+MIN_PIXELS = 20
+
+
+def _luminance(image):
+    return np.asarray(image, np.float64)[..., :3] @ LUMINANCE
+
+
+def high_pass(luminance):
+    """|L − 3 × 3 box mean of L| (H, W), edges replicated: the pixel-to-pixel detail."""
+    padded = np.pad(luminance, 1, mode="edge")
+    h, w = luminance.shape
+    box = sum(padded[dy:dy + h, dx:dx + w] for dy in range(3) for dx in range(3)) / 9.0
+    return np.abs(luminance - box)
+
+
+def blur_ratio(reference, candidate, mask) -> float:
+    """Σ high-pass(candidate) / Σ high-pass(reference) over ``mask`` (nan when the reference is flat)."""
+    r, c = high_pass(_luminance(reference)), high_pass(_luminance(candidate))
+    total = float(r[mask].sum())
+    return float(c[mask].sum()) / total if total > 0.0 else float("nan")
+
+
+def diagnose(reference, candidate, fail, coverage=None) -> list[str]:
+    """Likely causes (strings) of the failures ``fail`` ((H, W) bool); empty when none is recognized."""
+    fail = np.asarray(fail, bool)
+    if fail.sum() < MIN_PIXELS:
+        return []
+    causes = []
+    r, c = _luminance(reference), _luminance(candidate)
+    ceiling = float(np.max(candidate[..., :3]))
+    above = fail & (np.max(reference[..., :3], axis=-1) > ceiling * (1.0 + CEILING_SLACK))
+    at_ceiling = np.max(candidate[..., :3], axis=-1) >= ceiling * (1.0 - CEILING_SLACK)
+    if above.sum() >= MIN_PIXELS and (at_ceiling & above).sum() >= CLIPPED_SHARE * above.sum():
+        causes.append(f"clipping: the image never exceeds {ceiling:.4g} while the reference reaches "
+                      f"{float(np.max(reference)):.4g}; write unclamped linear radiance (no tone map, no "
+                      "display encoding) as float EXR")
+    ratio = blur_ratio(reference, candidate, fail)
+    if ratio < BLUR_RATIO:
+        causes.append(f"textures filtered too wide: {ratio:.0%} of the reference's pixel-to-pixel detail where "
+                      "pixels fail; mipmapping (trilinear), anisotropic filtering or a blurred scratch map? "
+                      "The cases require bilinear sampling of the base level, no mipmaps (spec §6.5)")
+    brighter = float(np.mean(c[fail] > r[fail]))
+    if max(brighter, 1.0 - brighter) >= ONE_SIDED:
+        factor = float(np.median(c[fail] / np.maximum(r[fail], 1e-12)))
+        causes.append(f"a systematic shift: {max(brighter, 1 - brighter):.0%} of the failing pixels are "
+                      f"{'brighter' if brighter > 0.5 else 'darker'} (median ×{factor:.3g}); an energy-level "
+                      "error (normalization, Fresnel, light or environment intensity), or a linear map "
+                      "(the scratch map, eq. (16)) decoded as sRGB?")
+    return causes
+
+
+#: Known wrong configurations the viewer can render: name → (render_case keyword arguments or a
+#: mutant name, the message naming the cause).
+FAULTS = {
+    "mipmaps": ({"texture_filtering": "trilinear"}, None,
+                "mipmapping: the image matches the reference viewer with trilinear mipmapping (fail share {fault:.2%} "
+                "against it, {ref:.2%} against the reference); the cases require bilinear sampling of the base level, "
+                "no mipmaps, whatever the samplers say (spec §6.5)"),
+    "srgb-scratch-map": ({}, "srgb-scratch-map",
+                         "the scratch map decoded as sRGB: the image matches the reference viewer with an sRGB-decoded "
+                         "scratch map (fail share {fault:.2%} against it, {ref:.2%} against the reference); read it as "
+                         "linear data (eq. (16))"),
+}
+#: A fault is named when the candidate's interior fail share against the fault's render is below
+#: this fraction of its fail share against the reference.
+MATCH_FACTOR = 0.25
+
+
+def diagnose_by_rendering(case, candidate, reference_fail_share: float, judge) -> list[str]:
+    """Causes named by re-rendering ``case`` in each :data:`FAULTS` configuration.
+
+    judge(case, image_as_reference) → interior fail share of ``candidate`` against that image (the
+    case's budget and the reference's variance).
+    """
+    try:
+        from burnish.conformance.mutants import by_name, candidate_function
+
+        from .viewer import render_case
+    except ImportError as error:   # pragma: no cover - GL stack missing
+        return [f"(rendering diagnosis skipped: {error})"]
+    causes = []
+    for name, (kwargs, mutant, message) in FAULTS.items():
+        try:
+            image = candidate_function(by_name(mutant))(case) if mutant else render_case(case, **kwargs)
+        except Exception as error:   # no GL context: say so, keep the verdict
+            return causes + [f"(rendering diagnosis skipped: {type(error).__name__}: {error})"]
+        share = judge(case, image)
+        if share < MATCH_FACTOR * reference_fail_share:
+            causes.append(message.format(fault=share, ref=reference_fail_share))
+    return causes
