@@ -26,10 +26,27 @@ def test_cases_cover_every_sample_and_at_least_30():
 
 
 @pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
-def test_case_tolerances_have_reasons(case):
+def test_case_tolerance_is_a_budget_of_reasoned_parts(case):
+    """Issue 12: each tolerance is a sum of named parts, each with its number and reason, and no
+    part (nor the fail share) is derived from an implementation's measured error."""
+    from burnish.conformance.runner.budget import missing_parts
+
     tol = case.tolerance
-    for key in ("interior", "edge", "failShare", "flip") + (("zScore",) if case.monte_carlo else ()):
-        assert tol[key]["reason"] and tol[key]["reason"] != "placeholder", key
+    assert not missing_parts(tol, case.monte_carlo)
+    assert ("referenceNoise" in tol["parts"]) == case.monte_carlo
+    texts = [part["reason"] for part in tol["parts"].values()] + [tol["failShare"]["reason"]]
+    texts += [region["reason"] for region in tol.get("regions", [])]
+    for text in texts:
+        assert len(text) >= 40
+        assert "measured viewer" not in text and "viewer fail share" not in text, text
+    assert "measured" not in case.data, "the measured block of the calibrated tolerances is gone"
+
+
+def test_environment_cases_include_environment_only_ones():
+    """Every bug that changes environment shading must be caught with the lights off."""
+    only = [c for c in CASES if c.monte_carlo and not c.data["lights"]]
+    assert len(only) >= 6
+    assert {c.data["environment"]["file"] for c in only} >= {"samples/environments/outdoor.exr"}
 
 
 def test_invalid_case_is_rejected_with_its_pointer(tmp_path):

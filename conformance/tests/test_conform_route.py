@@ -4,7 +4,7 @@ CI installs Mesa).
 
 What it proves: the manifest is enough to name every image `check` wants, the reference viewer
 rendering by the contract passes every case of every level (except the environment cases listed
-in test_conform_run.VIEWER_ENVIRONMENT_BIAS, the viewer's known bias: issue 14), and the same
+in burnish.conformance.runner.viewer.VIEWER_ENVIRONMENT_BIAS, the viewer's known bias: issue 14), and the same
 route with the naive baseline (`--technique normal-map`) fails most cases.
 """
 
@@ -15,7 +15,7 @@ import pytest
 from burnish.cli import main
 from burnish.conformance.runner.manifest import LEVELS
 
-from .test_conform_run import VIEWER_ENVIRONMENT_BIAS
+from burnish.conformance.runner.viewer import VIEWER_ENVIRONMENT_BIAS
 
 
 def _manifest(capsys, *args):

@@ -9,17 +9,7 @@ from burnish.conformance.mutants import ALL_MUTANTS, MUTANTS, candidate_function
 from burnish.conformance.runner.cases import load_cases
 from burnish.conformance.runner.compare import compare
 from burnish.conformance.runner.references import load_reference
-
-#: Environment cases the unmodified viewer fails under the budget, with the interior fail share
-#: measured (viewer samples of the case file, references at 1024 samples/pixel; budget limit
-#: 0.5 %). The cause is the viewer's filtered importance sampling: its prefiltered lookups spread the
-#: studio's small, very bright source into dark directions (failing pixels are 1.5–2× too bright,
-#: nearly all of them in dark regions; doubling the samples to 2048 lowers fig15-close-up-cam1-studio
-#: from 13.6 % to 4.8 % only). Issue 14 (environment-lighting accuracy) removes the bias; the route
-#: test fails when one of these starts to pass, so the list cannot go stale. Not a tolerance: the
-#: budget stays as stated.
-VIEWER_ENVIRONMENT_BIAS = {
-}
+from burnish.conformance.runner.viewer import VIEWER_ENVIRONMENT_BIAS
 
 CASES = load_cases(twins=False)
 PUNCTUAL = [c for c in CASES if not c.monte_carlo]

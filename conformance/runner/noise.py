@@ -1,0 +1,44 @@
+"""How much of each environment case's budget its reference's own noise takes (run by hand:
+``python -m burnish.conformance.runner.noise``).
+
+Per environment case: the samples per pixel of the stored reference, and over its interior
+pixels the ratio σ_ref / (the budget without the ``referenceNoise`` part), its median, 90th and
+99th percentiles, and the share of pixels where it is at most ¼ (the aim of conformance/README.md).
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+
+def noise_table(pattern=None):
+    """[(case id, spp, p50, p90, p99, share ≤ ¼)] for the environment cases matching ``pattern``."""
+    from .budget import noise_share
+    from .cases import load_cases
+    from .compare import EDGE, INTERIOR
+    from .references import load_reference
+
+    rows = []
+    for case in load_cases(pattern, twins=False):
+        if not case.monte_carlo:
+            continue
+        ref = load_reference(case)
+        q = noise_share(ref.radiance, ref.variance, case.tolerance, ref.coverage == EDGE).max(axis=-1)
+        q = q[ref.coverage == INTERIOR]
+        rows.append((case.id, int(ref.metadata.get("spp", 0)), *np.percentile(q, [50, 90, 99]).tolist(),
+                     float(np.mean(q <= 0.25))))
+    return rows
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    rows = noise_table(argv[0] if argv else None)
+    print(f"{'case':44} {'spp':>5} {'p50':>6} {'p90':>6} {'p99':>6} {'≤ ¼':>6}   (σ_ref / budget without noise)")
+    for cid, spp, p50, p90, p99, share in rows:
+        print(f"{cid:44} {spp:5d} {p50:6.3f} {p90:6.3f} {p99:6.3f} {share:6.1%}")
+
+
+if __name__ == "__main__":
+    main()
