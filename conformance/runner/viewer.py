@@ -13,15 +13,29 @@ DEFAULT_SAMPLES = 256
 
 
 #: Environment cases the unmodified viewer fails under the budget, with the interior fail share
-#: measured (viewer samples of the case file, references at 1024 samples/pixel; budget limit
-#: 0.5 %). The cause is the viewer's filtered importance sampling: its prefiltered lookups spread the
-#: studio's small, very bright source into dark directions (failing pixels are 1.5–2× too bright,
-#: nearly all of them in dark regions; doubling the samples to 2048 lowers fig15-close-up-cam1-studio
-#: from 13.6 % to 4.8 % only). Issue 14 (environment-lighting accuracy) removes the bias; the
+#: measured (viewer samples of the case file, the stored references; budget limit 0.5 %). The
+#: cause is the viewer's filtered importance sampling: its prefiltered lookups spread a small, very
+#: bright source (the studio's, the outdoor sun) into neighbouring directions, so the failing pixels
+#: are too bright (median ×1.5–2 in the studio's dark regions, ×1.1–1.4 around reflections of the
+#: sun); quadrupling the samples to 2048 lowers fig15-close-up-cam1-studio from 13.6 % to 4.8 % only. Issue 14 (environment-lighting accuracy) removes the bias; the
 #: route test (conformance/tests/test_conform_route.py) fails when one of these starts to pass, so
 #: the list cannot go stale. Not a tolerance: the budget stays as stated, and these cases count as
 #: failed in every report.
 VIEWER_ENVIRONMENT_BIAS = {
+    "deformation-modes-scale-outdoor-env-only": 0.0176,
+    "deformation-modes-scale-studio": 0.0673,
+    "distributions-matched-studio": 0.0727,
+    "exponent-grid-outdoor": 0.0447,
+    "fig03-exponents-studio": 0.0566,
+    "fig13-as-object-studio": 0.0216,
+    "fig14-ward-object-studio": 0.0189,
+    "fig15-close-up-cam1-studio": 0.1742,
+    "fig15-close-up-cam2-studio-rot90": 0.0673,
+    "hard-delta-near-clamp-outdoor-env-only": 0.0497,
+    "hard-exponents-extreme-studio": 0.0118,
+    "hard-grazing-camera-studio": 0.0615,
+    "khr-anisotropy-scratches-outdoor": 0.0128,
+    "khr-anisotropy-scratches-outdoor-env-only": 0.0051,
 }
 
 #: Texture filtering of :func:`render_case`: the contract's (§6.5), or trilinear mipmapping as a
