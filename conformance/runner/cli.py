@@ -107,7 +107,12 @@ def judge(cases, candidate_of, report=None, with_flip=True, stream=None, diagnos
     stream = sys.stdout if stream is None else stream
     comparisons, seconds, images = [], {}, {}
     for case in cases:
-        ref = load_reference(case)
+        try:
+            ref = load_reference(case)
+        except UsageError as error:   # a case without its reference fails; the others are judged
+            comparisons.append(Comparison(case.id, False, [str(error)]))
+            seconds[case.id] = 0.0
+            continue
         start = time.perf_counter()
         try:
             candidate = candidate_of(case)

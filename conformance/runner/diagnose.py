@@ -86,8 +86,9 @@ def diagnose(reference, candidate, fail, coverage=None) -> list[str]:
         factor = float(np.median(c[fail] / np.maximum(r[fail], 1e-12)))
         causes.append(f"a systematic shift: {max(brighter, 1 - brighter):.0%} of the failing pixels are "
                       f"{'brighter' if brighter > 0.5 else 'darker'} (median ×{factor:.3g}); an energy-level "
-                      "error (normalization, Fresnel, light or environment intensity), or a linear map "
-                      "(the scratch map, eq. (16)) decoded as sRGB?")
+                      "error (normalization, Fresnel, light or environment intensity), a linear map "
+                      "(the scratch map, eq. (16)) decoded as sRGB, or, lit by an environment, prefiltered "
+                      "lookups that spread a bright source into its surroundings?")
     return causes
 
 

@@ -86,3 +86,23 @@ def test_usd_twin_cases_reuse_their_originals_references():
     for twin in TWINS:
         assert twin.data["asset"].startswith("samples/usd/") and twin.reference_case is twin.original
         assert twin.tolerance == twin.original.tolerance
+
+
+def test_old_format_case_upgrades_to_a_valid_budget(tmp_path):
+    """A case file in the calibrated format of before issue 12 (as other branches may still add)
+    becomes a valid budget case with `python -m burnish.conformance.runner.upgrade`."""
+    from burnish.conformance.runner.cases import load_case
+    from burnish.conformance.runner.upgrade import upgrade
+    from burnish.errors import UsageError
+
+    data = json.loads(CASES[0].path.read_text())
+    data["tolerance"] = {"interior": {"abs": 2e-3, "rel": 1e-2, "reason": "old"}, "edge": {"abs": 1e-2, "rel": 5e-2, "reason": "old"},
+                         "failShare": {"interior": 1e-3, "edge": 1e-2, "reason": "old"}, "flip": {"mean": 0.01, "reason": "old"}}
+    data["measured"] = {"viewer_flip_mean": 0.001}
+    path = tmp_path / f"{data['id']}.json"
+    path.write_text(json.dumps(data))
+    with pytest.raises(UsageError, match="/tolerance"):
+        load_case(path)
+    assert upgrade(path) and not upgrade(path)
+    case = load_case(path)
+    assert "measured" not in case.data and "float32" in case.tolerance["parts"]
