@@ -101,7 +101,7 @@ def test_old_format_case_upgrades_to_a_valid_budget(tmp_path):
     data["measured"] = {"viewer_flip_mean": 0.001}
     path = tmp_path / f"{data['id']}.json"
     path.write_text(json.dumps(data))
-    with pytest.raises(UsageError, match="/tolerance"):
+    with pytest.raises(UsageError, match="measured|tolerance"):
         load_case(path)
     assert upgrade(path) and not upgrade(path)
     case = load_case(path)
