@@ -12,24 +12,63 @@ from __future__ import annotations
 DEFAULT_SAMPLES = 256
 
 
-def render_case(case, programs=None, scene_hook=None, technique=None):
+#: Environment cases the unmodified viewer fails under the budget, with the interior fail share
+#: measured (viewer samples of the case file, the stored references; budget limit 0.5 %). The
+#: cause is the viewer's filtered importance sampling: its prefiltered lookups spread a small, very
+#: bright source (the studio's, the outdoor sun) into neighbouring directions, so the failing pixels
+#: are too bright (median ×1.5–2 in the studio's dark regions, ×1.1–1.4 around reflections of the
+#: sun); quadrupling the samples to 2048 lowers fig15-close-up-cam1-studio from 13.6 % to 4.8 % only. Issue 14 (environment-lighting accuracy) removes the bias; the
+#: route test (conformance/tests/test_conform_route.py) fails when one of these starts to pass, so
+#: the list cannot go stale. Not a tolerance: the budget stays as stated, and these cases count as
+#: failed in every report.
+VIEWER_ENVIRONMENT_BIAS = {
+    "deformation-modes-scale-outdoor-env-only": 0.0176,
+    "deformation-modes-scale-studio": 0.0673,
+    "distributions-matched-studio": 0.0727,
+    "exponent-grid-outdoor": 0.0447,
+    "fig03-exponents-studio": 0.0566,
+    "fig13-as-object-studio": 0.0216,
+    "fig14-ward-object-studio": 0.0189,
+    "fig15-close-up-cam1-studio": 0.1742,
+    "fig15-close-up-cam2-studio-rot90": 0.0673,
+    "hard-delta-near-clamp-outdoor-env-only": 0.0497,
+    "hard-exponents-extreme-studio": 0.0118,
+    "hard-grazing-camera-studio": 0.0615,
+    "khr-anisotropy-scratches-outdoor": 0.0128,
+    "khr-anisotropy-scratches-outdoor-env-only": 0.0051,
+}
+
+#: Texture filtering of :func:`render_case`: the contract's (§6.5), or trilinear mipmapping as a
+#: normal engine does it (to measure what the contract's rule is worth; it fails cases).
+TEXTURE_FILTERINGS = ("bilinear-base-level", "trilinear")
+GL_LINEAR, GL_LINEAR_MIPMAP_LINEAR = 0x2601, 0x2703
+
+
+def render_case(case, programs=None, scene_hook=None, technique=None, texture_filtering="bilinear-base-level"):
     """(H, W, 3) float32 linear radiance of ``case`` drawn by the viewer.
 
     programs : a ProgramCache to use (mutants pass one built on a modified shader folder)
     scene_hook : called with the loaded scene before drawing (mutants that corrupt the scene)
     technique : overrides the case's technique (mutants: naive normal mapping)
+    texture_filtering : one of :data:`TEXTURE_FILTERINGS`
     """
     from burnish.viewer.camera import choose_view
     from burnish.viewer.renderer import Renderer, RenderSettings, headless_context
 
+    if texture_filtering not in TEXTURE_FILTERINGS:
+        raise ValueError(f"texture_filtering {texture_filtering!r} is not one of {TEXTURE_FILTERINGS}")
     scene = case.scene()
+    trilinear = texture_filtering == "trilinear"
+    if trilinear:   # every texture's sampler asks for trilinear mipmapping (the viewer builds mipmaps)
+        for texture in _textures(scene):
+            texture.min_filter, texture.mag_filter = GL_LINEAR_MIPMAP_LINEAR, GL_LINEAR
     if scene_hook is not None:
         scene_hook(scene)
     width, height = case.size
     view = choose_view(scene, width / height, case.data["camera"])
     settings = RenderSettings(width, height, technique=technique or case.data["technique"],
                               samples=case.data.get("viewer", {}).get("samples", DEFAULT_SAMPLES),
-                              supersample=case.data["supersample"], conformance_sampling=True,
+                              supersample=case.data["supersample"], conformance_sampling=not trilinear,
                               use_environment=scene.environment is not None)
     ctx = headless_context()
     renderer = Renderer(ctx, scene, programs=programs)
@@ -38,3 +77,19 @@ def render_case(case, programs=None, scene_hook=None, technique=None):
     finally:
         renderer.release()
     return image[..., :3].copy()
+
+
+def _textures(scene):
+    """Every distinct Texture the scene's materials read."""
+    seen = {}
+    for material in scene.materials:
+        refs = [material.base_color_texture, material.metallic_roughness_texture, material.normal_texture,
+                material.occlusion_texture, material.emissive_texture]
+        if material.scratched is not None:
+            refs.append(material.scratched.scratch)
+        if material.anisotropy is not None:
+            refs.append(material.anisotropy.texture)
+        for ref in refs:
+            if ref is not None:
+                seen[id(ref.texture)] = ref.texture
+    return list(seen.values())
