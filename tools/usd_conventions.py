@@ -90,12 +90,12 @@ def kept_json(text, where: str) -> dict:
     The text comes from the stage, so it is untrusted like any asset: not a string, not JSON,
     or not an object is an error, not a traceback.
     """
-    import json
+    from burnish.tools.validate import loads   # nesting- and number-limited, as for a glTF file
 
     if not isinstance(text, str):
         raise KeptJsonError(f"{where}: customData {JSON_KEY!r} is a {type(text).__name__}, not a JSON string")
     try:
-        value = json.loads(text)
+        value = loads(text)
     except (ValueError, RecursionError) as error:
         reason = getattr(error, "msg", None) or "nested too deeply"
         raise KeptJsonError(f"{where}: customData {JSON_KEY!r} is not valid JSON ({reason}); remove it or "

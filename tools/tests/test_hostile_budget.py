@@ -1,6 +1,6 @@
 """Assets that ask for more memory than the per-asset budget: refused before the allocation, within a memory limit.
 
-The budget is :data:`burnish.scene.confine.MAX_DECODED_BYTES` (1 GiB, spec §4.8). Each test
+The budget is :data:`burnish.scene.confine.MAX_DECODED_BYTES` (1 GiB, spec §4.9). Each test
 loads a hostile asset in a fresh interpreter whose address space is limited to
 :data:`LIMIT` (the budget plus the interpreter, numpy and OpenImageIO), so an allocation the
 budget did not stop would end in ``MemoryError`` or a kill, not in the clean one-line refusal
