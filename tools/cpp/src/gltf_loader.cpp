@@ -538,9 +538,12 @@ void addPrimitive(const tinygltf::Model& model, size_t meshIndex, size_t primInd
     if (attr("TANGENT") >= 0) {
         std::vector<double> tan = readAccessor(model, attr("TANGENT"), p + "/attributes/TANGENT", 4, n);
         if (n != vertexCount) throw LoadError(p + "/attributes/TANGENT: count differs from POSITION");
+        // A mirroring transform (det < 0) flips the bitangent that cross(N, T) gives in world
+        // space, so the sign w is multiplied by the sign of the determinant.
+        double mirror = det < 0 ? -1.0 : 1.0;
         for (size_t v = 0; v < n; ++v) {
             Vec3d t = normalize(transformVector(world, {tan[4 * v], tan[4 * v + 1], tan[4 * v + 2]}));
-            mesh.tangents.push_back({t.x, t.y, t.z, tan[4 * v + 3] < 0 ? -1.0 : 1.0});
+            mesh.tangents.push_back({t.x, t.y, t.z, (tan[4 * v + 3] < 0 ? -1.0 : 1.0) * mirror});
         }
     }
     for (int set = 0;; ++set) {
@@ -582,6 +585,7 @@ void visitNode(const tinygltf::Model& model, int index, const Mat4& parent, Scen
         if (size_t(node.camera) >= model.cameras.size()) throw LoadError(p + "/camera: not a camera index");
         const tinygltf::Camera& c = model.cameras[size_t(node.camera)];
         Camera cam;
+        cam.node = index;
         cam.world = world;
         cam.orthographic = c.type == "orthographic";
         if (cam.orthographic) {

@@ -86,6 +86,7 @@ struct Mesh {
 };
 
 struct Camera {
+    int node = -1;                      // glTF node index
     Mat4 world{};                       // the node's world matrix; looks down local −Z
     bool orthographic = false;
     double yfov = 0.8, aspect = 0.0;    // aspect 0: the image's
