@@ -299,14 +299,15 @@ Mat3 normalMatrix(const Mat4& m, double& det)
 {
     double a = m[0], b = m[4], c = m[8], d = m[1], e = m[5], f = m[9], g = m[2], h = m[6], i = m[10];
     det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g);
-    // cofactor matrix = det · inverse transpose
+    // The cofactor matrix C = det · (M⁻¹)ᵀ, listed row by row transposed, i.e. column by column;
+    // divided by the sign of det so that a mirror keeps normals pointing out (length does not
+    // matter: normals are normalized after the transform).
+    double sign = det < 0 ? -1.0 : 1.0;
     Mat3 cof{e * i - f * h, -(b * i - c * h), b * f - c * e, -(d * i - f * g), a * i - c * g, -(a * f - c * d),
              d * h - e * g, -(a * h - b * g), a * e - b * d};
-    // cof as written is row-major of the cofactor matrix; as column-major it is its transpose.
-    Mat3 r;
-    for (int row = 0; row < 3; ++row)
-        for (int col = 0; col < 3; ++col) r[col * 3 + row] = cof[row * 3 + col];
-    return r;
+    // cof[k] holds Cᵀ row-major = C column-major: the element of row r, column c is cof[c * 3 + r].
+    for (double& x : cof) x *= sign;
+    return cof;
 }
 
 // Reads an accessor into doubles, checking every bound (accessor, buffer view, buffer).
