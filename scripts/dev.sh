@@ -12,6 +12,8 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 # conformance report headless (conformance/tests/test_conform_report.py).
 # Node.js for the Khronos glTF validator is installed further down, when missing.
 APT_PACKAGES=(python3-venv libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 xvfb xauth chromium)
+# The C++ consumer (tools/cpp): a compiler and CMake, tinygltf, nlohmann-json, stb_image, tinyexr.
+APT_PACKAGES+=(g++ cmake libtinygltf-dev nlohmann-json3-dev libstb-dev libtinyexr-dev)
 VENV=.venv
 STAMP="$VENV/.burnish-setup"
 
@@ -77,6 +79,23 @@ setup() {
   echo "$want" > "$STAMP"
 }
 
+# The C++ consumer: a Release build with its ctest suite (vectors in float and double, math,
+# loader; the benchmark label is left out), then an AddressSanitizer + UBSan build of the loader
+# test, which loads every sample and refuses every invalid one. Build folders are under build/
+# (gitignored) and are reused, so a re-run only rebuilds what changed.
+cpp_tests() {
+  local jobs; jobs=$(nproc 2>/dev/null || echo 2)
+  log "C++ consumer: build and ctest (build/cpp), sanitizer run (build/cpp-asan)"
+  cmake -S tools/cpp -B build/cpp -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build build/cpp -j "$jobs" >/dev/null
+  ctest --test-dir build/cpp -LE benchmark --output-on-failure
+  cmake -S tools/cpp -B build/cpp-asan -DBURNISH_SANITIZE=ON >/dev/null
+  cmake --build build/cpp-asan -j "$jobs" --target test_loader >/dev/null
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    build/cpp-asan/test_loader . >/dev/null
+  log "C++ consumer: sanitizer run clean"
+}
+
 case "${1:-}" in
   setup) setup ;;
   demo)
@@ -91,6 +110,7 @@ case "${1:-}" in
   test)
     setup
     shift
+    cpp_tests
     # -n 2: the suite is CPU-bound and CI has two cores.
     exec "$VENV/bin/python" -m pytest -n 2 -q "$@"
     ;;

@@ -1,4 +1,4 @@
-// burnish-cpp-bench: BRDF evaluations per second, one thread, of BRDF_Scratched (spec eq. (15))
+// burnish-cpp-bench: BRDF evaluations per second of thread CPU time, one thread, of BRDF_Scratched (spec eq. (15))
 // on the inputs of conformance/vectors/brdf.json (every brdf case, cycled), in float and double.
 // A benchmark: it prints figures and exits 0; nothing is asserted about speed.
 //   burnish-cpp-bench conformance/vectors/brdf.json
@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -51,12 +51,20 @@ std::vector<Case<T>> parse(const nlohmann::json& doc, const std::string& only)
     return out;
 }
 
+// CPU time of this thread: the figure is per core even on a loaded machine.
+double threadSeconds()
+{
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 template <typename T>
 double evalsPerSecond(const std::vector<Case<T>>& cases, double seconds)
 {
     volatile T sink = 0;
     size_t evals = 0;
-    auto start = std::chrono::steady_clock::now();
+    double start = threadSeconds();
     double elapsed = 0.0;
     while (elapsed < seconds) {
         T acc = 0;
@@ -66,7 +74,7 @@ double evalsPerSecond(const std::vector<Case<T>>& cases, double seconds)
         }
         sink = sink + acc;
         evals += cases.size();
-        elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        elapsed = threadSeconds() - start;
     }
     return double(evals) / elapsed;
 }

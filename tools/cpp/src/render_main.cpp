@@ -31,10 +31,11 @@ using namespace burnish;
 namespace {
 
 constexpr double kDegreesToRadians = 3.141592653589793 / 180.0;
-// Monte Carlo samples per sub-pixel ray and MIS strategy when the manifest does not say; the
-// conformance z-test takes the candidate's variance equal to the reference's, so the C++
-// renderer spends more samples than the reference's envSamples (128) to stay below its noise.
-constexpr int kDefaultEnvSamples = 512;
+// Monte Carlo samples per sub-pixel ray and MIS strategy when the manifest does not say: the
+// reference's budget (its envSamples, 128 in every environment case). The conformance z-test
+// takes the candidate's variance equal to the reference's ("a comparable budget"), and this
+// estimator (the same three MIS strategies, a low-discrepancy sequence) is no noisier per sample.
+constexpr int kDefaultEnvSamples = 128;
 
 const char* kUsage =
     "usage: burnish-cpp-render MANIFEST OUTDIR [--cases GLOB] [--threads N] [--env-samples K]\n"
