@@ -91,9 +91,13 @@ cpp_tests() {
   ctest --test-dir build/cpp -LE benchmark --output-on-failure
   cmake -S tools/cpp -B build/cpp-asan -DBURNISH_SANITIZE=ON >/dev/null
   cmake --build build/cpp-asan -j "$jobs" --target test_loader >/dev/null
-  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    build/cpp-asan/test_loader . >/dev/null
-  log "C++ consumer: sanitizer run clean"
+  if ! ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      build/cpp-asan/test_loader . >build/cpp-asan/test_loader.log 2>&1; then
+    cat build/cpp-asan/test_loader.log >&2
+    log "C++ consumer: the sanitizer run failed (log above, also in build/cpp-asan/test_loader.log)"
+    return 1
+  fi
+  log "C++ consumer: sanitizer run clean ($(tail -1 build/cpp-asan/test_loader.log))"
 }
 
 case "${1:-}" in
