@@ -38,7 +38,8 @@ constexpr double kDegreesToRadians = 3.141592653589793 / 180.0;
 constexpr int kDefaultEnvSamples = 128;
 
 const char* kUsage =
-    "usage: burnish-cpp-render MANIFEST OUTDIR [--cases GLOB] [--threads N] [--env-samples K]\n"
+    "usage: burnish-cpp-render MANIFEST OUTDIR [--cases GLOB] [--level LEVEL] [--threads N] [--env-samples K]\n"
+    "  cases whose asset is not glTF (.gltf, .glb; the usd level) are skipped: this renderer reads glTF\n"
     "  burnish conform list --json > manifest.json\n"
     "  burnish-cpp-render manifest.json out/cpp --cases 'fig*'\n"
     "  burnish conform check out/cpp\n";
@@ -99,7 +100,7 @@ bool writeExr(const std::string& path, const std::vector<float>& rgb, int width,
 
 int main(int argc, char** argv)
 {
-    std::string manifestPath, outDir, glob = "*";
+    std::string manifestPath, outDir, glob = "*", level;
     int threads = 0, envSamplesOverride = 0;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
@@ -107,9 +108,10 @@ int main(int argc, char** argv)
             std::printf("%s", kUsage);
             return 0;
         }
-        if ((a == "--cases" || a == "--threads" || a == "--env-samples") && i + 1 < argc) {
+        if ((a == "--cases" || a == "--level" || a == "--threads" || a == "--env-samples") && i + 1 < argc) {
             std::string v = argv[++i];
             if (a == "--cases") glob = v;
+            else if (a == "--level") level = v;
             else if (a == "--threads") threads = std::stoi(v);
             else envSamplesOverride = std::stoi(v);
         } else if (manifestPath.empty()) {
@@ -146,6 +148,20 @@ int main(int argc, char** argv)
     for (const json& c : manifest.at("cases")) {
         std::string id = c.at("id").get<std::string>();
         if (fnmatch(glob.c_str(), id.c_str(), 0) != 0) continue;
+        if (!level.empty()) {
+            bool in = false;
+            for (const json& l : c.value("levels", json::array())) in = in || l == level;
+            if (!in) continue;
+        }
+        std::string asset = c.at("asset").get<std::string>();
+        auto endsWith = [&](const char* suffix) {
+            size_t n = std::strlen(suffix);
+            return asset.size() >= n && asset.compare(asset.size() - n, n, suffix) == 0;
+        };
+        if (!endsWith(".gltf") && !endsWith(".glb")) {
+            std::printf("%-44s skipped: %s is not glTF (this renderer reads .gltf and .glb)\n", id.c_str(), asset.c_str());
+            continue;
+        }
         auto start = std::chrono::steady_clock::now();
         try {
             std::string technique = c.value("technique", "mdf");
