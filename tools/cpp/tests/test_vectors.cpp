@@ -45,6 +45,7 @@ constexpr double kPeakShare = 1e-3;             // spec §6.3: judged where D > 
 constexpr double kFdStep = 1e-7;                // finite-difference step of the conditioning
 
 std::string g_detail;   // extra context printed with a failure
+double g_atol = 0.0;    // the file's float64 absolute tolerance (format 2), 0 otherwise
 
 struct Worst {
     double error = 0.0;
@@ -77,12 +78,16 @@ template <typename T> Vec3<T> as(Vec3<double> a) { return Vec3<T>{T(a.x), T(a.y)
 Vec2<double> roundF(Vec2<double> a) { return Vec2<double>(as<float>(a)); }
 Vec3<double> roundF(Vec3<double> a) { return Vec3<double>(as<float>(a)); }
 
+// |got − want| / max(|want|, |got|), less the file's absolute tolerance (format 2: "|stored −
+// computed| ≤ rtol · max(|stored|, |computed|) + atol"); the float checks have g_atol = 0 effect
+// only through values far below their judged range.
 double relErr(double got, double want)
 {
     if (got == want) {
         return 0.0;
     }
-    return std::abs(got - want) / std::max(std::abs(want), 1e-300);
+    double diff = std::max(std::abs(got - want) - g_atol, 0.0);
+    return diff / std::max({std::abs(want), std::abs(got), 1e-300});
 }
 
 Deformation parseMode(const std::string& s)
@@ -126,6 +131,11 @@ double logGradient(Vec3<double> h, F q)
 
 double fileRtol(const json& doc)
 {
+    if (doc.contains("tolerance") && doc["tolerance"].is_object() && doc["tolerance"].contains("float64") &&
+        doc["tolerance"]["float64"].is_object() && doc["tolerance"]["float64"].contains("atol") &&
+        doc["tolerance"]["float64"]["atol"].is_number()) {
+        g_atol = doc["tolerance"]["float64"]["atol"].get<double>();
+    }
     // format 2 stores its tolerance; accept a number or an object naming the float64 one.
     if (doc.contains("tolerance")) {
         const json& t = doc["tolerance"];
@@ -386,9 +396,9 @@ int main(int argc, char** argv)
         if (name == "texels") runTexels(*it, rtol);
         else if (name == "warps") runWarps(*it, rtol);
         else if (name == "brdf") runBrdf(*it, rtol);
-        else if (it->is_array()) {
+        else if (name != "format" && name != "about" && name != "tolerance") {
             ++unknown;
-            std::printf("skipped unknown section '%s' (%zu cases)\n", name.c_str(), it->size());
+            std::printf("skipped unknown section '%s' (%zu %s)\n", name.c_str(), it->size(), it->is_array() ? "cases" : "entries");
         }
     }
     std::printf("%-28s %8s %8s %8s %12s  %s\n", "category", "checked", "skipped", "failed", "worst err", "at");
