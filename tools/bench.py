@@ -102,4 +102,10 @@ def _add_fuzz(sub) -> None:
     add(sub)
 
 
-BENCHMARKS = [_add_scratches, _add_viewer, _add_fuzz]
+def _add_cpp(sub) -> None:
+    from .cpp_bench import add
+
+    add(sub)
+
+
+BENCHMARKS = [_add_scratches, _add_viewer, _add_fuzz, _add_cpp]
