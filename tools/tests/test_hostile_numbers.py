@@ -340,5 +340,5 @@ def test_usd_layer_with_hostile_kept_json_gives_a_clean_error(tmp_path, capsys, 
     capsys.readouterr()
     assert main(["convert", str(tmp_path / "twin.usda"), str(tmp_path / "back" / "quad.gltf")]) == 2
     error = capsys.readouterr().err.strip()
-    assert f"customLayerData {JSON_KEY}" in error and "\n" not in error, error
+    assert "customLayerData" in error and JSON_KEY in error and "not valid JSON" in error and "\n" not in error, error
     assert not (tmp_path / "back").exists()
