@@ -393,9 +393,13 @@ class StageReader:
 
     def _check_tangents(self, prim, part: MeshPart, scene: Scene) -> None:
         material = scene.materials[part.primitive.material] if part.primitive.material is not None else None
+        # Spec §3.1 and §6.6: an asset that fails validation is refused, glTF and USD alike; a
+        # renderer MUST NOT derive tangents for the extension (the glTF loader refuses the same
+        # asset through the validator).
         if material is not None and material.scratched is not None and part.primitive.tangents is None:
-            self.warn(f"<{prim.GetPath()}>.{TANGENTS}: missing, but the material <{part.material}> uses "
-                      "EXT_materials_scratched_anisotropy (the renderer derives tangents from st derivatives)")
+            self.fail(f"<{prim.GetPath()}>.{TANGENTS}: missing (the material <{part.material}> uses "
+                      "EXT_materials_scratched_anisotropy, which needs the asset's tangents; export "
+                      f"{TANGENTS} and {BITANGENT_SIGNS}, e.g. with `burnish convert` from a glTF with TANGENT)")
 
 
 # ---------------------------------------------------------- glTF JSON → model

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._common import as_real, quiet, rotate2
-from .distributions import d_ashikhmin_shirley, d_ggx, d_tilted, d_ward
+from .distributions import ALPHA_MIN, d_ashikhmin_shirley, d_ggx, d_tilted, d_ward, floor_widths
 from .warp import MODES, d_deformed
 
 DISTRIBUTIONS = ("ashikhmin-shirley", "ward", "ggx")
@@ -26,9 +26,6 @@ HALF_VECTOR_MIN2 = 1e-12
 #: Dielectric F0 of glTF core (IOR 1.5).
 F0_DIELECTRIC = 0.04
 
-#: Smallest Ward or GGX width α (spec §3.2): below it both lobes overflow float32 and
-#: GGX at roughness 0 is 0/0; 1e-4 is narrower than any texel-resolved highlight.
-ALPHA_MIN = 1e-4
 
 
 @quiet
@@ -126,8 +123,10 @@ def v_ggx(l_a, v_a, at, ab):
     V = 1 / (2 (NoL |(α_t ToV, α_b BoV, NoV)| + NoV |(α_t ToL, α_b BoL, NoL)|)).
 
     l_a, v_a : (..., 3) float64 in the anisotropy frame (x along the anisotropy direction).
+    at, ab : widths, raised to ``ALPHA_MIN`` first (spec §3.2).
     """
     l_a, v_a = as_real(l_a, v_a)
+    at, ab = floor_widths(at, ab)                  # spec §3.2, smallest widths
     lam_v = np.sqrt((at * v_a[..., 0]) ** 2 + (ab * v_a[..., 1]) ** 2 + v_a[..., 2] ** 2)
     lam_l = np.sqrt((at * l_a[..., 0]) ** 2 + (ab * l_a[..., 1]) ** 2 + l_a[..., 2] ** 2)
     return 0.5 / (l_a[..., 2] * lam_v + v_a[..., 2] * lam_l)

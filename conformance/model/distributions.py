@@ -69,6 +69,18 @@ def d_ashikhmin_shirley(p, ex, ey):
     return np.where(outside, 0.0, d)
 
 
+#: Smallest Ward or GGX width α (spec §3.2, "Smallest widths"): widths below it are raised to
+#: it before eq. (6), (7), (13) and the samplers (32), (33) are evaluated. Below ~1e-19 the
+#: product α_x α_y underflows float32 and D becomes ∞ · 0; GGX at roughness 0 is a delta
+#: function. 1e-4 is far narrower than any texel-resolved highlight.
+ALPHA_MIN = 1e-4
+
+
+def floor_widths(a, b):
+    """(max(a, α_min), max(b, α_min)) of spec §3.2; NaN stays NaN. float or (...) arrays."""
+    return np.maximum(a, ALPHA_MIN), np.maximum(b, ALPHA_MIN)
+
+
 @quiet
 def d_ward(p, ax, ay):
     """Ward's anisotropic Gaussian distribution in its Beckmann-normalized form; spec eq. (6).
@@ -81,7 +93,7 @@ def d_ward(p, ax, ay):
     p : (..., 2) float64
         Disk point in the anisotropy frame.
     ax, ay : float or (...) float64, > 0
-        Roughness along the anisotropy x and y axes.
+        Roughness along the anisotropy x and y axes (raised to ``ALPHA_MIN`` first).
 
     Returns
     -------
@@ -89,6 +101,7 @@ def d_ward(p, ax, ay):
         Density per solid angle.
     """
     p, ax, ay = as_real(p, ax, ay)
+    ax, ay = floor_widths(ax, ay)
     x2, y2 = p[..., 0] ** 2, p[..., 1] ** 2
     z2 = 1.0 - (x2 + y2)
     outside = ~(z2 > 0.0) & ~np.isnan(z2)
@@ -110,7 +123,8 @@ def d_ggx(p, at, ab):
     p : (..., 2) float64
         Disk point in the anisotropy frame.
     at, ab : float or (...) float64, > 0
-        Roughness α along the anisotropy x (tangent) and y (bitangent) axes.
+        Roughness α along the anisotropy x (tangent) and y (bitangent) axes (raised to
+        ``ALPHA_MIN`` first).
 
     Returns
     -------
@@ -118,6 +132,7 @@ def d_ggx(p, at, ab):
         Density per solid angle.
     """
     p, at, ab = as_real(p, at, ab)
+    at, ab = floor_widths(at, ab)
     x2, y2 = p[..., 0] ** 2, p[..., 1] ** 2
     z2 = 1.0 - (x2 + y2)
     outside = ~(z2 > 0.0) & ~np.isnan(z2)

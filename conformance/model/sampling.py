@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._common import as_real, norm2, quiet, rotate2
+from .distributions import floor_widths
 from .warp import (jacobian_linear, jacobian_smooth, unwarp_linear, unwarp_smooth_exact,
                    warp_linear, warp_smooth)
 
@@ -74,6 +75,7 @@ def sample_ward(u, ax, ay):
     tan²θ = -log(1 - u₂) / (cos²φ/α_x² + sin²φ/α_y²). Returns (..., 3) float64.
     """
     u, ax, ay = as_real(u, ax, ay)
+    ax, ay = floor_widths(ax, ay)                  # spec §3.2, smallest widths
     return _sample_slope_distribution(u, ax, ay, lambda scale: -np.log1p(-u[..., 1]) / scale)
 
 
@@ -84,6 +86,7 @@ def sample_ggx(u, at, ab):
     tan²θ = u₂ / ((1 - u₂)(cos²φ/α_t² + sin²φ/α_b²)). Returns (..., 3) float64.
     """
     u, at, ab = as_real(u, at, ab)
+    at, ab = floor_widths(at, ab)                  # spec §3.2, smallest widths
     return _sample_slope_distribution(u, at, ab, lambda scale: u[..., 1] / ((1.0 - u[..., 1]) * scale))
 
 

@@ -21,6 +21,19 @@ MODES = ("none", "linear", "smooth")
 #: with the Newton inverse of spec eq. (27).
 NONNORMATIVE_MODES = ("smooth-exact",)
 
+#: Cone-point radius of the energy factor (spec §3.5, "Cone points"): where |p' − Δ| ≤ this,
+#: computed from the implementation's own h and Δ, the factor is the direction average
+#: (1 for linear, ∇q = 0 for smooth). Float32 rounding puts p' = C' within ~1e-7 of Δ, so a
+#: radius 100 times that decides the same side in float32 and float64; the disk it covers
+#: is under 1e-5 of the narrowest lobe's area (e = 1e5, width ~3e-3).
+CONE_RADIUS = 1e-5
+
+
+def at_cone_point(h, delta):
+    """|p' − Δ| ≤ CONE_RADIUS: the cone-point rule of spec §3.5 applies. (...) bool."""
+    w = h[..., :2] - delta
+    return norm2(w) <= CONE_RADIUS * CONE_RADIUS
+
 
 def _unit(p):
     """p / |p|, with the zero vector at p = 0 (the direction is undefined there)."""
@@ -198,8 +211,9 @@ def jacobian_unwarp_smooth(h, delta):
 
     With m = k - Δ·w + q, q = sqrt((Δ·w)² + k|w|²) and c = 1 - |p'|²:
     ∇t = (-2p' m - c ∇m) / m², ∇m = -Δ + ((Δ·w) Δ + k w) / q, ∇sqrt(t) = ∇t / (2 sqrt(t)).
-    At p' = C' (q = 0) t has a cone point; the value returned there is the one for
-    ∇q = 0 (direction average). Grows like 1/sqrt(c) towards the rim.
+    At p' = C' (q = 0) t has a cone point; within ``CONE_RADIUS`` of it the value
+    returned is the one for ∇q = 0 (direction average, spec §3.5). Grows like 1/sqrt(c)
+    towards the rim.
     Returns (...) float64.
     """
     h, delta = as_real(h, delta)
@@ -210,8 +224,9 @@ def jacobian_unwarp_smooth(h, delta):
     a = dot2(delta, w)
     q = np.sqrt(a * a + k * norm2(w))
     m = k - a + q
-    safe_q = np.where(q > 0.0, q, 1.0)
-    grad_q = np.where((q > 0.0)[..., None],
+    regular = (q > 0.0) & ~at_cone_point(h, delta)
+    safe_q = np.where(regular, q, 1.0)
+    grad_q = np.where(regular[..., None],
                       (a[..., None] * delta + k[..., None] * w) / safe_q[..., None], 0.0)
     grad_m = -delta + grad_q
     grad_t = (-2.0 * p_prime * m[..., None] - c[..., None] * grad_m) / (m * m)[..., None]
@@ -246,11 +261,10 @@ def energy_factor(h, delta, mode):
     if mode == "linear":
         h, delta = as_real(h, delta)
         p = unwarp_linear(h, delta)
-        # At p' = C' exactly, T⁻¹ gives 0 only up to rounding of t, and the direction of
-        # that rounding residue would pick an arbitrary side of the cone point; the spec
-        # fixes J = 1 there (the mean of J over directions).
-        at_centre = np.all(h[..., :2] == delta, axis=-1)
-        return np.where(at_centre, 1.0, 1.0 / jacobian_linear(p, delta))
+        # Near p' = C', T⁻¹ gives 0 only up to rounding of t, and the direction of that
+        # rounding residue would pick an arbitrary side of the cone point; the spec fixes
+        # J = 1 (the mean of J over directions) within CONE_RADIUS of C' (§3.5).
+        return np.where(at_cone_point(h, delta), 1.0, 1.0 / jacobian_linear(p, delta))
     if mode == "smooth":
         return np.abs(jacobian_unwarp_smooth(h, delta))
     if mode == "smooth-exact":

@@ -11,7 +11,8 @@ loader), the scratch perturbation Δ (spec eq. (16)–(19)) and the distribution
 - ggx (the extension's, or core glTF without it): α = roughness² (spec eq. (8)), with
   KHR_materials_anisotropy's strength, rotation and texture when present
   (α_t = mix(α, 1, s²), α_b = α; the texture's RG is a direction in (T, B), turned by
-  anisotropyRotation, its B multiplies the strength).
+  anisotropyRotation and not by a KHR_texture_transform, its B multiplies the strength;
+  :func:`burnish.conformance.model.lookup.khr_anisotropy`, spec eq. (37)).
 
 Ward and GGX widths are floored at the model's ``ALPHA_MIN`` (1e-4), as the model's
 :class:`~burnish.conformance.model.brdf.Material` does.
@@ -27,9 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from burnish.conformance.model._common import rotate2
 from burnish.conformance.model.brdf import ALPHA_MIN, DISTRIBUTIONS, Material
 from burnish.conformance.model.distributions import d_ashikhmin_shirley, d_ggx, d_ward
+from burnish.conformance.model.lookup import khr_anisotropy
 from burnish.conformance.model.warp import MODES
 from burnish.scene.model import Material as SceneMaterial
 
@@ -139,21 +140,13 @@ def material_inputs(prepared: PreparedMaterial, texcoords, count: int) -> Inputs
 
 def _ggx_parameters(prepared, roughness, texcoords, count):
     """(α_t, α_b) and the rotation of GGX with optional KHR_materials_anisotropy; spec eq. (8)."""
-    alpha = roughness * roughness
     anisotropy = prepared.material.anisotropy
     if anisotropy is None:
+        alpha = roughness * roughness
         return (alpha, alpha.copy()), np.zeros(count)
-    strength = np.full(count, float(anisotropy.strength))
-    direction = np.tile([1.0, 0.0], (count, 1))
-    if prepared.anisotropy is not None:
-        texel = prepared.anisotropy.sample(texcoords)
-        raw = 2.0 * texel[:, :2] - 1.0
-        length = np.linalg.norm(raw, axis=-1, keepdims=True)
-        direction = np.where(length > 0.0, raw / np.where(length > 0.0, length, 1.0), direction)
-        strength = strength * texel[:, 2]
-    direction = rotate2(direction, float(anisotropy.rotation))
-    rotation = np.arctan2(direction[:, 1], direction[:, 0])
-    return (alpha + (1.0 - alpha) * strength * strength, alpha), rotation
+    texel = prepared.anisotropy.sample(texcoords)[:, :3] if prepared.anisotropy is not None else None
+    alpha_t, alpha_b, axis = khr_anisotropy(roughness, float(anisotropy.strength), float(anisotropy.rotation), texel)
+    return (alpha_t, alpha_b), np.arctan2(axis[:, 1], axis[:, 0])
 
 
 def core_normal(prepared: PreparedMaterial, texcoords):

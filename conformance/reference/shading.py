@@ -37,6 +37,7 @@ from __future__ import annotations
 import numpy as np
 
 from burnish.conformance.model.brdf import HALF_VECTOR_MIN2, TECHNIQUES, brdf
+from burnish.conformance.model.frame import shading_frame as model_frame
 from burnish.conformance.model.sampling import Sampler, pdf_deformed, sample_deformed
 
 from .lights import light_irradiance
@@ -51,21 +52,12 @@ POWER = 2.0
 
 
 def shading_frame(surface, front, normal_ts=None):
-    """World (T, B, N), each (n, 3), at hit points.
+    """World (T, B, N), each (n, 3), at hit points: the model's frame of spec §3.1, eq. (36).
 
     surface : geometry.SurfaceSample; front : (n,) bool, the ray hit the front face;
     normal_ts : (n, 3) tangent-space normal of the core normalTexture, or None.
     """
-    flip = np.where(front, 1.0, -1.0)[:, None]
-    n, t = surface.normal * flip, surface.tangent * flip
-    sign = surface.sign * flip[:, 0]
-    b = np.cross(n, t) * sign[:, None]
-    if normal_ts is not None:
-        n = _unit(t * normal_ts[:, :1] + b * normal_ts[:, 1:2] + n * normal_ts[:, 2:3])
-        t = t - n * np.sum(t * n, axis=-1, keepdims=True)
-        t = _unit(t)
-        b = np.cross(n, t) * sign[:, None]
-    return t, b, n
+    return model_frame(surface.normal, surface.tangent, surface.sign, front, normal_ts)
 
 
 def to_tangent(vec, frame):

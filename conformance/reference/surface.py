@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from burnish.conformance.model.frame import orthogonal_tangent
+
 from .geometry import SceneGeometry
 
 
@@ -53,22 +55,15 @@ def interpolate(geometry: SceneGeometry, instance_index: int, local, b1, b2) -> 
     else:
         tangent = _uv_tangent(p, [uv[corners] for uv in inst.texcoords[:1]])
         sign = np.ones(len(local))
-    tangent = tangent - normal * np.sum(tangent * normal, axis=-1, keepdims=True)
-    degenerate = ~(np.sum(tangent * tangent, axis=-1) > 1e-24)   # parallel to N or missing
-    if degenerate.any():
-        tangent[degenerate] = _any_perpendicular(normal[degenerate])
-    return SurfaceSample(position, normal, _unit(tangent), sign, geometric, texcoords)
+    # Made orthogonal to N, with the degenerate-tangent fallback of spec §3.1 (T0 parallel to N
+    # or zero, as MikkTSpace emits for degenerate UVs).
+    tangent = orthogonal_tangent(normal, tangent)
+    return SurfaceSample(position, normal, tangent, sign, geometric, texcoords)
 
 
 def _unit(v):
     length = np.linalg.norm(v, axis=-1, keepdims=True)
     return v / np.where(length > 0.0, length, 1.0)
-
-
-def _any_perpendicular(n):
-    """A unit vector orthogonal to each unit n (the axis least aligned with n, crossed with it)."""
-    axis = np.where((np.abs(n[:, 0]) < 0.9)[:, None], [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    return _unit(np.cross(axis, n))
 
 
 def _uv_tangent(p, uv):

@@ -5,13 +5,14 @@
   slot, and spec eq. (16) (:func:`~burnish.conformance.model.texels.decode_texel`) for the
   scratch map and the core normal map. Decoding comes before filtering, as a GPU does with
   sRGB and UNORM textures.
-- Bilinear filtering of level 0 only (no mipmaps: conformance cases keep textures magnified or
+- Bilinear filtering of level 0 only (:func:`burnish.conformance.model.lookup.bilinear`) (no mipmaps: conformance cases keep textures magnified or
   near 1:1). Texel i has its centre at u = (i + 0.5) / W; row 0 of the image is v = 0 (glTF
   UVs start at the top left). The sampler's minFilter/magFilter are ignored.
 - Wrap modes REPEAT, CLAMP_TO_EDGE and MIRRORED_REPEAT apply to the integer texel indices of
   the 2 × 2 footprint, as OpenGL does (GL 4.6 §8.14.2).
-- KHR_texture_transform maps the UVs before the lookup: uv' = T · R · S · (u, v, 1)
-  (:meth:`burnish.scene.model.TextureTransform.matrix`).
+- KHR_texture_transform maps the UVs before the lookup: uv' = offset + R(−r) S uv
+  (:func:`burnish.conformance.model.lookup.transform_uv`, spec eq. (42)).
+- MIRRORED_REPEAT only addresses texels: Δ is not mirrored in mirrored tiles (spec §3.4).
 
 The scratch map then goes through spec eq. (17)–(19): Δ_texel of the *filtered* decoded
 vector, carried into (T, B) by the transform's rotation and scale signs, clamped to 0.99.
@@ -21,12 +22,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from burnish.conformance.model.lookup import WRAP_MODES, bilinear, wrap_index  # noqa: F401 (re-exported)
+from burnish.conformance.model.lookup import transform_uv as model_transform_uv
 from burnish.conformance.model.texels import clamp_delta, decode_texel, delta_from_normal, rotate_delta
-from burnish.scene.model import CLAMP_TO_EDGE, MIRRORED_REPEAT, REPEAT, TextureRef
+from burnish.scene.model import TextureRef
 
 #: How the stored values of a slot are decoded before filtering.
 DECODES = ("srgb", "linear", "normal")
-WRAP_MODES = {REPEAT: "REPEAT", CLAMP_TO_EDGE: "CLAMP_TO_EDGE", MIRRORED_REPEAT: "MIRRORED_REPEAT"}
 
 # sRGB EOTF constants (IEC 61966-2-1): the linear segment below 0.04045, then the 2.4 power.
 SRGB_KNEE = 0.04045
@@ -39,23 +41,6 @@ def srgb_to_linear(c):
     """The sRGB transfer function's inverse (IEC 61966-2-1), c in [0, 1] → linear. (...) float64."""
     c = np.asarray(c, dtype=np.float64)
     return np.where(c <= SRGB_KNEE, c / SRGB_SLOPE, ((c + SRGB_OFFSET) / (1.0 + SRGB_OFFSET)) ** SRGB_GAMMA)
-
-
-def wrap_index(i, size, mode):
-    """Integer texel index i (any integer) → index in [0, size) for a glTF wrap mode.
-
-    REPEAT: i mod size. CLAMP_TO_EDGE: clamp to [0, size − 1]. MIRRORED_REPEAT: period 2·size,
-    the second half reversed (… 1 0 | 0 1 … size−1 | size−1 … 0 | 0 …), GL 4.6 §8.14.2.
-    """
-    i = np.asarray(i, dtype=np.int64)
-    if mode == REPEAT:
-        return np.mod(i, size)
-    if mode == CLAMP_TO_EDGE:
-        return np.clip(i, 0, size - 1)
-    if mode == MIRRORED_REPEAT:
-        m = np.mod(i, 2 * size)
-        return np.where(m < size, m, 2 * size - 1 - m)
-    raise ValueError(f"wrap mode {mode!r} is not one of {sorted(WRAP_MODES)} ({', '.join(WRAP_MODES.values())})")
 
 
 def texel_values(image, decode):
@@ -88,45 +73,15 @@ def texel_values(image, decode):
     return np.concatenate((rgb, alpha), axis=2).astype(np.float64)
 
 
-def bilinear(values, uv, wrap_s=REPEAT, wrap_t=REPEAT):
-    """Bilinear lookup of decoded texels at UVs.
-
-    Parameters
-    ----------
-    values : (H, W, C) float64, row 0 at v = 0.
-    uv : (..., 2) float64 texture coordinates (texel i's centre at (i + 0.5) / W).
-    wrap_s, wrap_t : glTF wrap modes along u and v.
-
-    Returns
-    -------
-    (..., C) float64. Non-finite UVs give NaN.
-    """
-    uv = np.asarray(uv, dtype=np.float64)
-    height, width = values.shape[:2]
-    finite = np.all(np.isfinite(uv), axis=-1)
-    x = np.where(finite, uv[..., 0], 0.0) * width - 0.5
-    y = np.where(finite, uv[..., 1], 0.0) * height - 0.5
-    x0, y0 = np.floor(x), np.floor(y)
-    fx, fy = (x - x0)[..., None], (y - y0)[..., None]
-    i0, j0 = x0.astype(np.int64), y0.astype(np.int64)
-    i = wrap_index(i0, width, wrap_s), wrap_index(i0 + 1, width, wrap_s)
-    j = wrap_index(j0, height, wrap_t), wrap_index(j0 + 1, height, wrap_t)
-    top = values[j[0], i[0]] * (1.0 - fx) + values[j[0], i[1]] * fx
-    bottom = values[j[1], i[0]] * (1.0 - fx) + values[j[1], i[1]] * fx
-    result = top * (1.0 - fy) + bottom * fy
-    return np.where(finite[..., None], result, np.nan)
-
-
 def transform_uv(uv, transform):
-    """KHR_texture_transform: uv' = M (u, v, 1) with M from :class:`~burnish.scene.model.TextureTransform`.
+    """KHR_texture_transform (the model's :func:`~burnish.conformance.model.lookup.transform_uv`).
 
     uv : (..., 2) float64; transform : TextureTransform or None (identity).
     """
     uv = np.asarray(uv, dtype=np.float64)
     if transform is None:
         return uv
-    m = transform.matrix()
-    return uv @ m[:2, :2].T + m[:2, 2]
+    return model_transform_uv(uv, transform.offset, transform.rotation, transform.scale)
 
 
 class SlotSampler:

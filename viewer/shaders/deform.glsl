@@ -11,6 +11,16 @@
 
 #include "math.glsl"
 
+// Cone-point radius of the energy factor, spec §3.5: within it of C' (|p' − Δ| from this
+// shader's own h and Δ) the factor is its direction average. Float32 puts p' = C' within ~1e-7.
+const float CONE_RADIUS = 1e-5;
+
+bool atConePoint(vec3 h, vec2 delta)
+{
+    vec2 w = h.xy - delta;
+    return dot(w, w) <= CONE_RADIUS * CONE_RADIUS;
+}
+
 // The pieces of the ray ratio, spec eq. (22), with w = p' − Δ, c = h.z², k = 1 − |Δ|²,
 // a = Δ·w and q = √(a² + k|w|²): returns (a − q, q). a − q is formed without cancellation:
 // for a > 0 it is −k|w|²/(q + a) (q ≈ a there), otherwise both terms have the same sign.
@@ -96,8 +106,8 @@ vec3 unwarp(vec3 h, vec2 delta)
 #if defined(ENERGY_CONSERVING)
 #if defined(DEFORMATION_SMOOTH)
 // det DA(p') = 1 − Δ·∇√t of the normative unwarp; spec eq. (26). With m = k − (a − q):
-// ∇m = ((a − q)Δ + k w)/q, ∇t = (−2p' m − c ∇m)/m², ∇√t = ∇t/(2√t). At p' = C' (q = 0) the
-// cone point takes ∇q = 0 (∇m = −Δ), as the reference model does. Grows like 1/√c at the rim.
+// ∇m = ((a − q)Δ + k w)/q, ∇t = (−2p' m − c ∇m)/m², ∇√t = ∇t/(2√t). Within CONE_RADIUS of
+// p' = C' (q = 0) the cone point takes ∇q = 0 (∇m = −Δ), spec §3.5. Grows like 1/√c at the rim.
 float jacobianUnwarpSmooth(vec3 h, vec2 delta)
 {
     vec2 w = h.xy - delta;
@@ -105,7 +115,8 @@ float jacobianUnwarpSmooth(vec3 h, vec2 delta)
     float k = 1.0 - dot(delta, delta);
     vec2 terms = rayRatioTerms(w, delta, k);
     float m = k - terms.x;
-    vec2 gradM = terms.y > 0.0 ? (terms.x * delta + k * w) / terms.y : -delta;
+    bool regular = terms.y > 0.0 && !atConePoint(h, delta);
+    vec2 gradM = regular ? (terms.x * delta + k * w) / terms.y : -delta;
     vec2 gradT = (-2.0 * m * h.xy - c * gradM) / (m * m);
     float t = c / m;
     return 1.0 - dot(delta, gradT) / (2.0 * sqrt(t));
@@ -117,6 +128,7 @@ float jacobianUnwarpSmooth(vec3 h, vec2 delta)
 float energyFactor(vec3 h, vec2 delta, vec2 p)
 {
 #if defined(DEFORMATION_LINEAR)
+    if (atConePoint(h, delta)) return 1.0;   // spec §3.5: J_lin = 1 within CONE_RADIUS of C'
     return 1.0 / jacobianLinear(p, delta);
 #else
     return abs(jacobianUnwarpSmooth(h, delta));
