@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from burnish.scene.model import (CLAMP_TO_EDGE, MIRRORED_REPEAT, Environment, Light, Material,
+from burnish.scene.model import (MIRRORED_REPEAT, REPEAT, Environment, Light, Material,
                                  Primitive, Scene, TextureRef)
 
 from .camera import View
@@ -212,6 +212,34 @@ def release_framebuffer(ctx, framebuffer, attachments: bool = True) -> None:
     framebuffer.release()
 
 
+def texture_payload(image: np.ndarray, bits: int, srgb: bool) -> tuple[bytes, str]:
+    """Texel bytes and moderngl dtype of a stored (H, W, C) uint8/uint16 image.
+
+    - sRGB slots: decoded here to linear float32 (filtering then happens in linear space, as with
+      GL's sRGB formats): llvmpipe's sRGB texture decode is an approximation, measured 0.2 % to
+      2.5 % off the IEC 61966-2-1 curve on 8-bit values, too far for a reference viewer.
+    - Linear data (scratch, normal, metallic-roughness, occlusion, anisotropy maps): 16-bit UNORM.
+      An 8-bit code c is uploaded as 257 c, which is exactly c/255 in 16-bit UNORM (257 · 255 =
+      65535), because llvmpipe rounds filtered UNORM8 results to whole 8-bit codes (DESIGN §9):
+      bilinear filtering between codes 100 and 101 gave 2 values instead of a ramp, and an 8-bit
+      fig12 scratch map failed 16.5 % of its interior pixels. Spec §6.5 holds filtering to
+      2^-8 of the footprint's range, which whole-code rounding breaks.
+    """
+    if srgb:
+        x = image.astype(np.float64) / float((1 << bits) - 1)
+        linear = np.where(x <= 0.04045, x / 12.92, ((x + 0.055) / 1.055) ** 2.4)
+        if image.shape[-1] in (2, 4):
+            linear[..., -1] = x[..., -1]  # alpha is linear
+        return np.ascontiguousarray(linear, np.float32).tobytes(), "f4"
+    widened = image.astype(np.uint16) * np.uint16(257) if image.dtype != np.uint16 else image
+    return np.ascontiguousarray(widened, np.uint16).tobytes(), "nu2"
+
+
+def mirror_axes(ref: TextureRef) -> tuple[float, float]:
+    """1 on the axes whose wrap mode is MIRRORED_REPEAT (textures.glsl sampleSlot), else 0."""
+    return (float(ref.texture.wrap_s == MIRRORED_REPEAT), float(ref.texture.wrap_t == MIRRORED_REPEAT))
+
+
 def _uv_transform(ref: TextureRef) -> bytes:
     """KHR_texture_transform's lookup uv' = offset + R(−r) S uv (spec §3.4) as a GLSL mat3."""
     return _mat4_bytes(np.eye(3) if ref.transform is None else ref.transform.matrix())
@@ -294,19 +322,8 @@ class Renderer:
         if image.ndim == 2:
             image = image[..., None]
         h, w, c = image.shape
-        if srgb:
-            # Decoded here to linear float32 (filtering then happens in linear space, as with GL's
-            # sRGB formats): llvmpipe's sRGB texture decode is an approximation, measured 0.2 % to
-            # 2.5 % off the IEC 61966-2-1 curve on 8-bit values, too far for a reference viewer.
-            x = image.astype(np.float64) / float((1 << ref.texture.bits) - 1)
-            linear = np.where(x <= 0.04045, x / 12.92, ((x + 0.055) / 1.055) ** 2.4)
-            if c in (2, 4):
-                linear[..., -1] = x[..., -1]  # alpha is linear
-            texture = self.ctx.texture((w, h), c, np.ascontiguousarray(linear, np.float32).tobytes(), dtype="f4")
-        else:
-            dtype = "nu2" if image.dtype == np.uint16 else "f1"
-            texture = self.ctx.texture((w, h), c, image.astype(
-                np.uint16 if dtype == "nu2" else np.uint8).tobytes(), dtype=dtype)
+        data, dtype = texture_payload(image, ref.texture.bits, srgb)
+        texture = self.ctx.texture((w, h), c, data, dtype=dtype)
         if c == 1:
             texture.swizzle = "RRR1"
         elif c == 2:
@@ -317,10 +334,6 @@ class Renderer:
 
     def _sampler(self, ref: TextureRef, texture):
         t = ref.texture
-        if MIRRORED_REPEAT in (t.wrap_s, t.wrap_t):
-            message = f"texture {t.name!r}: MIRRORED_REPEAT is sampled as REPEAT"
-            if message not in self.warnings:
-                self.warnings.append(message)
         min_filter = t.min_filter if t.min_filter is not None else GL_LINEAR_MIPMAP_LINEAR
         mag_filter = t.mag_filter if t.mag_filter is not None else GL_LINEAR
         if self._conformance_sampling:   # spec §6.5: bilinear, base level only
@@ -328,8 +341,9 @@ class Renderer:
         key = (t.wrap_s, t.wrap_t, min_filter, mag_filter)
         sampler = self._samplers.get(key)
         if sampler is None:
-            sampler = self.ctx.sampler(repeat_x=t.wrap_s != CLAMP_TO_EDGE,
-                                       repeat_y=t.wrap_t != CLAMP_TO_EDGE,
+            # MIRRORED_REPEAT clamps here and is folded in the shader (textures.glsl sampleSlot).
+            sampler = self.ctx.sampler(repeat_x=t.wrap_s == REPEAT,
+                                       repeat_y=t.wrap_t == REPEAT,
                                        filter=(min_filter, mag_filter))
             self._samplers[key] = sampler
         return sampler
@@ -339,6 +353,8 @@ class Renderer:
         texture.use(location=unit)
         self._sampler(ref, texture).use(location=unit)
         _set(program, name, unit)
+        mirror = name[:-len("Texture")] + "Mirror" if name.endswith("Texture") else name[:-len("texture")] + "mirror"
+        _set(program, mirror, mirror_axes(ref))
 
     # uniforms
 

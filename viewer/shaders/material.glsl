@@ -6,8 +6,11 @@
 #include "math.glsl"
 #include "lobe.glsl"
 #include "texels.glsl"
+#include "textures.glsl"
+#include "frame.glsl"
+#include "anisotropy.glsl"
 
-// Spec §3.2: Ward and GGX widths below α_min are raised to it before eq. (6), (7), (12), (13):
+// Spec §3.2: Ward and GGX widths below α_min are raised to it before eq. (6), (7), (13), (32), (33):
 // roughness 0 makes eq. (7) a delta function, and below ~1e-19 α_x α_y underflows (∞·0).
 const float ALPHA_MIN = 1e-4;
 
@@ -18,33 +21,38 @@ uniform vec3 u_Material_emissiveFactor;
 uniform float u_Material_alphaCutoff;
 
 // Every texture slot: the sampler, its KHR_texture_transform as a 3×3 matrix (identity when
-// absent) and its TEXCOORD set.
+// absent), its TEXCOORD set and its MIRRORED_REPEAT axes (1 where mirrored; sampleSlot).
 #if defined(HAS_BASE_COLOR_MAP)
 uniform sampler2D u_Material_baseColorTexture;   // linear: renderer.py decodes sRGB on upload
 uniform mat3 u_Material_baseColorUVTransform;
 uniform int u_Material_baseColorTexCoord;
+uniform vec2 u_Material_baseColorMirror;
 #endif
 #if defined(HAS_METALLIC_ROUGHNESS_MAP)
 uniform sampler2D u_Material_metallicRoughnessTexture;
 uniform mat3 u_Material_metallicRoughnessUVTransform;
 uniform int u_Material_metallicRoughnessTexCoord;
+uniform vec2 u_Material_metallicRoughnessMirror;
 #endif
 #if defined(HAS_NORMAL_MAP)
 uniform sampler2D u_Material_normalTexture;
 uniform mat3 u_Material_normalUVTransform;
 uniform int u_Material_normalTexCoord;
+uniform vec2 u_Material_normalMirror;
 uniform float u_Material_normalScale;
 #endif
 #if defined(HAS_OCCLUSION_MAP)
 uniform sampler2D u_Material_occlusionTexture;
 uniform mat3 u_Material_occlusionUVTransform;
 uniform int u_Material_occlusionTexCoord;
+uniform vec2 u_Material_occlusionMirror;
 uniform float u_Material_occlusionStrength;
 #endif
 #if defined(HAS_EMISSIVE_MAP)
 uniform sampler2D u_Material_emissiveTexture;    // linear: decoded on upload
 uniform mat3 u_Material_emissiveUVTransform;
 uniform int u_Material_emissiveTexCoord;
+uniform vec2 u_Material_emissiveMirror;
 #endif
 
 #if defined(MATERIAL_SCRATCHED_ANISOTROPY) && defined(DISTRIBUTION_ASHIKHMIN_SHIRLEY)
@@ -60,6 +68,7 @@ uniform float u_ScratchedAniso_rotation;         // radians CCW from T (spec eq.
 uniform sampler2D u_ScratchedAniso_scratchTexture;   // UNORM 8 or 16 bit, linear
 uniform mat3 u_ScratchedAniso_scratchUVTransform;
 uniform int u_ScratchedAniso_scratchTexCoord;
+uniform vec2 u_ScratchedAniso_scratchMirror;
 uniform float u_ScratchedAniso_scratchScale;         // normalTextureInfo.scale
 uniform vec2 u_ScratchedAniso_scratchRotation;       // (cos r, sin r), r = KHR_texture_transform.rotation
 uniform vec2 u_ScratchedAniso_scratchScaleSign;      // signs of KHR_texture_transform.scale
@@ -72,6 +81,7 @@ uniform vec2 u_Anisotropy_rotation;              // (cos, sin) of anisotropyRota
 uniform sampler2D u_Anisotropy_texture;
 uniform mat3 u_Anisotropy_UVTransform;
 uniform int u_Anisotropy_texCoord;
+uniform vec2 u_Anisotropy_mirror;
 #endif
 #endif
 
@@ -82,20 +92,13 @@ struct MaterialInputs {
     float alpha;
 };
 
-// The UV of a texture slot: TEXCOORD_set through its KHR_texture_transform matrix.
-vec2 slotUV(vec2 uv0, vec2 uv1, int set, mat3 transform)
-{
-    return (transform * vec3(set == 0 ? uv0 : uv1, 1.0)).xy;
-}
-
 #if defined(HAS_NORMAL_MAP)
 // Tangent-space normal of the core normalTexture (glTF 2.0 §3.9.3), unit length.
 vec3 materialNormal(vec2 uv0, vec2 uv1)
 {
     vec2 uv = slotUV(uv0, uv1, u_Material_normalTexCoord, u_Material_normalUVTransform);
-    vec3 n = 2.0 * texture(u_Material_normalTexture, uv).rgb - 1.0;
-    n.xy *= u_Material_normalScale;
-    return normalize(n);
+    return normalize(decodeCoreNormal(sampleSlot(u_Material_normalTexture, uv, u_Material_normalMirror).rgb,
+                                      u_Material_normalScale));
 }
 #endif
 
@@ -104,7 +107,7 @@ vec3 materialNormal(vec2 uv0, vec2 uv1)
 vec2 scratchDelta(vec2 uv0, vec2 uv1)
 {
     vec2 uv = slotUV(uv0, uv1, u_ScratchedAniso_scratchTexCoord, u_ScratchedAniso_scratchUVTransform);
-    vec3 n = decodeTexel(texture(u_ScratchedAniso_scratchTexture, uv).rgb);
+    vec3 n = decodeTexel(sampleSlot(u_ScratchedAniso_scratchTexture, uv, u_ScratchedAniso_scratchMirror).rgb);
     vec2 delta = deltaFromNormal(n, u_ScratchedAniso_scratchScale);
     return clampDelta(rotateDelta(delta, u_ScratchedAniso_scratchRotation, u_ScratchedAniso_scratchScaleSign));
 }
@@ -115,14 +118,16 @@ MaterialInputs materialInputs(vec2 uv0, vec2 uv1)
     MaterialInputs m;
     vec4 baseColor = u_Material_baseColorFactor;
 #if defined(HAS_BASE_COLOR_MAP)
-    baseColor *= texture(u_Material_baseColorTexture,
-                         slotUV(uv0, uv1, u_Material_baseColorTexCoord, u_Material_baseColorUVTransform));
+    baseColor *= sampleSlot(u_Material_baseColorTexture,
+                            slotUV(uv0, uv1, u_Material_baseColorTexCoord, u_Material_baseColorUVTransform),
+                            u_Material_baseColorMirror);
 #endif
     float metallic = u_Material_metallicFactor;
     float roughness = u_Material_roughnessFactor;
 #if defined(HAS_METALLIC_ROUGHNESS_MAP)
-    vec4 mr = texture(u_Material_metallicRoughnessTexture,
-                      slotUV(uv0, uv1, u_Material_metallicRoughnessTexCoord, u_Material_metallicRoughnessUVTransform));
+    vec4 mr = sampleSlot(u_Material_metallicRoughnessTexture,
+                         slotUV(uv0, uv1, u_Material_metallicRoughnessTexCoord, u_Material_metallicRoughnessUVTransform),
+                         u_Material_metallicRoughnessMirror);
     roughness *= mr.g;
     metallic *= mr.b;
 #endif
@@ -143,17 +148,16 @@ MaterialInputs materialInputs(vec2 uv0, vec2 uv1)
 #if defined(MATERIAL_SCRATCHED_ANISOTROPY) && !defined(DISTRIBUTION_GGX)
     m.surface.anisotropy = vec2(cos(u_ScratchedAniso_rotation), sin(u_ScratchedAniso_rotation));
 #elif defined(MATERIAL_ANISOTROPY)
-    // KHR_materials_anisotropy: direction and strength; α_t = mix(α, 1, s²), α_b = α; spec eq. (8).
-    vec2 direction = vec2(1.0, 0.0);
-    float strength = u_Anisotropy_strength;
+    // KHR_materials_anisotropy: direction and strength; α_t = mix(α, 1, s²), α_b = α; spec eq. (8), (37).
+    vec3 directionStrength = vec3(1.0, 0.0, 1.0);
 #if defined(HAS_ANISOTROPY_MAP)
-    vec3 at = texture(u_Anisotropy_texture, slotUV(uv0, uv1, u_Anisotropy_texCoord, u_Anisotropy_UVTransform)).rgb;
-    vec2 texDirection = 2.0 * at.rg - 1.0;
-    direction = dot(texDirection, texDirection) > 0.0 ? normalize(texDirection) : vec2(1.0, 0.0);
-    strength *= at.b;
+    directionStrength = anisotropyTexel(sampleSlot(u_Anisotropy_texture,
+        slotUV(uv0, uv1, u_Anisotropy_texCoord, u_Anisotropy_UVTransform), u_Anisotropy_mirror).rgb);
 #endif
-    m.surface.anisotropy = rotate2(direction, u_Anisotropy_rotation);
-    m.surface.alpha.x = mix(m.surface.alpha.y, 1.0, strength * strength);
+    vec4 anisotropy = anisotropyParameters(m.surface.alpha.y, u_Anisotropy_strength, u_Anisotropy_rotation,
+                                           directionStrength);
+    m.surface.alpha.x = anisotropy.x;
+    m.surface.anisotropy = anisotropy.zw;
 #else
     m.surface.anisotropy = vec2(1.0, 0.0);
 #endif
@@ -172,13 +176,15 @@ MaterialInputs materialInputs(vec2 uv0, vec2 uv1)
 
     m.emissive = u_Material_emissiveFactor;
 #if defined(HAS_EMISSIVE_MAP)
-    m.emissive *= texture(u_Material_emissiveTexture,
-                          slotUV(uv0, uv1, u_Material_emissiveTexCoord, u_Material_emissiveUVTransform)).rgb;
+    m.emissive *= sampleSlot(u_Material_emissiveTexture,
+                             slotUV(uv0, uv1, u_Material_emissiveTexCoord, u_Material_emissiveUVTransform),
+                             u_Material_emissiveMirror).rgb;
 #endif
     m.occlusion = 1.0;
 #if defined(HAS_OCCLUSION_MAP)
-    float ao = texture(u_Material_occlusionTexture,
-                       slotUV(uv0, uv1, u_Material_occlusionTexCoord, u_Material_occlusionUVTransform)).r;
+    float ao = sampleSlot(u_Material_occlusionTexture,
+                          slotUV(uv0, uv1, u_Material_occlusionTexCoord, u_Material_occlusionUVTransform),
+                          u_Material_occlusionMirror).r;
     m.occlusion = 1.0 + u_Material_occlusionStrength * (ao - 1.0);
 #endif
     return m;

@@ -21,37 +21,15 @@ uniform vec4 u_Camera_eye;
 
 out vec4 o_color;
 
-// Spec §3.1, degenerate tangents: T0 − (T0·N)N is degenerate when its squared length is at most
-// 1e-8 |T0|² (T0 within 1e-4 rad of ±N, or zero); then the world axis least aligned with N
-// (x where |N.x| < 0.9, else y) is made orthogonal to N instead. The model's frame.py.
-const float TANGENT_DEGENERATE2 = 1e-8;
-
-vec3 orthogonalTangent(vec3 n, vec3 t0)
-{
-    vec3 t = t0 - n * dot(n, t0);
-    if (!(dot(t, t) > TANGENT_DEGENERATE2 * dot(t0, t0))) {
-        vec3 axis = abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
-        t = axis - n * dot(n, axis);
-    }
-    return normalize(t);
-}
-
-// World (T, B, N) after the core normal map (spec eq. (1); DESIGN §3: the scratch map never
-// tilts this frame under `mdf`). Back faces of double-sided materials flip all three axes.
+// World (T, B, N) after the core normal map (spec §3.1, eq. (1), (36); frame.glsl). The scratch
+// map never tilts this frame under `mdf`.
 mat3 shadingFrame(vec2 uv0, vec2 uv1)
 {
-    vec3 n = normalize(v_normal);
-    vec3 t = orthogonalTangent(n, v_tangent.xyz);
-    float w = v_tangent.w < 0.0 ? -1.0 : 1.0;
-    // cross(-n, -t) = cross(n, t), so the bitangent sign flips too: all three axes reverse and a
-    // texel describes the same micro-geometry seen from behind (spec §3.1).
-    if (!gl_FrontFacing) { n = -n; t = -t; w = -w; }
+    mat3 frame = vertexFrame(v_normal, v_tangent, gl_FrontFacing);
 #if defined(HAS_NORMAL_MAP)
-    vec3 b0 = cross(n, t) * w;
-    n = normalize(mat3(t, b0, n) * materialNormal(uv0, uv1));
-    t = orthogonalTangent(n, t);
+    frame = normalMappedFrame(frame, materialNormal(uv0, uv1));
 #endif
-    return mat3(t, cross(n, t) * w, n);
+    return frame;
 }
 
 void main()
