@@ -58,7 +58,7 @@ def programs(gl):
     cache.release()
 
 
-def run_pass(ctx, programs, defines, rows, textures=()):
+def run_pass(ctx, programs, defines, rows, textures=(), uniforms=None):
     """Draw vectors.frag over an N×1 RGBA32F target; rows (R, N, 4) float32 are the inputs."""
     import moderngl
 
@@ -71,6 +71,8 @@ def run_pass(ctx, programs, defines, rows, textures=()):
     for unit, (name, texture) in enumerate(textures, start=1):
         texture.use(location=unit)
         program[name] = unit
+    for name, value in (uniforms or {}).items():
+        program[name] = value
     target = ctx.texture((n, 1), 4, dtype="f4")
     fbo = ctx.framebuffer([target])
     fbo.use()
