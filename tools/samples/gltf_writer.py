@@ -35,6 +35,7 @@ COMPONENT_TYPES = {np.dtype(np.float32): FLOAT, np.dtype(np.uint16): UNSIGNED_SH
                    np.dtype(np.uint32): UNSIGNED_INT}
 TYPES = {1: "SCALAR", 2: "VEC2", 3: "VEC3", 4: "VEC4"}
 NEAREST, LINEAR, LINEAR_MIPMAP_LINEAR, REPEAT = 9728, 9729, 9987, 10497
+MIRRORED_REPEAT = 33648
 GLB_MAGIC, GLB_VERSION = 0x46546C67, 2                          # "glTF", glTF 2.0 §4.4
 GLB_JSON, GLB_BIN = 0x4E4F534A, 0x004E4942
 ALIGN = 4

@@ -19,7 +19,7 @@ import numpy as np
 
 from . import geometry
 from .geometry import Mesh
-from .gltf_writer import LINEAR, LINEAR_MIPMAP_LINEAR, NEAREST, GltfBuilder, axis_angle, look_at
+from .gltf_writer import LINEAR, LINEAR_MIPMAP_LINEAR, NEAREST, REPEAT, GltfBuilder, axis_angle, look_at
 from .mikktspace import with_tangents
 
 # A tabletop plate is the XY-plane plate turned −90° about X: normal +Z → +Y, image-up +Y → −Z.
@@ -47,14 +47,14 @@ class Assets:
     embed: bool = False
     aspect: float = 1.0
 
-    def texture(self, name: str, *, nearest: bool = False) -> int:
+    def texture(self, name: str, *, nearest: bool = False, wrap: int = REPEAT) -> int:
         uri = f"textures/{name}.png"
         if self.embed:
             image = self.gltf.image_bytes((self.folder / uri).read_bytes(), name)
         else:
             image = self.gltf.image_uri(uri)
-        sampler = (self.gltf.sampler(mag=NEAREST, min_=NEAREST) if nearest
-                   else self.gltf.sampler(mag=LINEAR, min_=LINEAR_MIPMAP_LINEAR))
+        sampler = (self.gltf.sampler(mag=NEAREST, min_=NEAREST, wrap=wrap) if nearest
+                   else self.gltf.sampler(mag=LINEAR, min_=LINEAR_MIPMAP_LINEAR, wrap=wrap))
         return self.gltf.texture(image, sampler)
 
 

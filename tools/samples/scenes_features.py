@@ -7,7 +7,7 @@ import math
 from . import geometry
 from . import materials as m
 from .catalog import Sample, View
-from .gltf_writer import axis_angle
+from .gltf_writer import MIRRORED_REPEAT, REPEAT, axis_angle
 from .scene_kit import (Assets, camera, directional, plate_row, sphere_grid,
                         with_second_uv, with_uv_scale)
 
@@ -214,6 +214,38 @@ def mirrored_uv(gltf, assets: Assets) -> None:
     plate_row(gltf, assets.aspect, materials, meshes=meshes, names=[name for name, _ in variants])
 
 
+def eight_bit_plate(gltf, assets: Assets) -> None:
+    """Fig. 12's plates with the scratch map re-quantized to 8 bits (issue 12 item 9).
+
+    Left: the 8-bit map as the core normalTexture (deformation none), right: as the scratch map
+    (deformation smooth). Both 8-bit paths (core normal map and scratch map) are filtered as the
+    16-bit original would be (spec §6.5); llvmpipe's UNORM8 filtering rounds them to whole codes.
+    """
+    tex = assets.texture("scratch-directional-8bit")
+    extension = m.ashikhmin_shirley(500.0, 40.0)
+    naive = gltf.material(m.scratched("normal-map-8bit", extension | {"deformation": "none"},
+                                      normal_texture=m.texture_info(tex)))
+    mdf = gltf.material(m.scratched("mdf-deformation-8bit", extension | {"deformation": "smooth"} | m.scratch(tex)))
+    plate = with_uv_scale(geometry.plane(1.0, 1.0, segments=2), (2.0, 2.0))
+    plate_row(gltf, assets.aspect, [naive, mdf], meshes=[plate, plate], names=["normal-map-8bit", "mdf-8bit"])
+
+
+def mirrored_repeat(gltf, assets: Assets) -> None:
+    """The scratch map tiled 2 × 2 with REPEAT (left) and MIRRORED_REPEAT (right).
+
+    MIRRORED_REPEAT only addresses texels (spec §3.4): the second tile shows the image mirrored,
+    and Δ keeps the texels' decoded direction (it is not flipped there, unlike a negative
+    KHR_texture_transform scale, eq. (18)). A renderer that samples MIRRORED_REPEAT as REPEAT, or
+    that flips Δ in mirrored tiles, changes the right plate's second tiles.
+    """
+    extension = m.ashikhmin_shirley(500.0, 40.0)
+    materials = [gltf.material(m.scratched(name, extension | m.scratch(assets.texture("scratch-directional",
+                                                                                       wrap=wrap))))
+                 for name, wrap in (("repeat", REPEAT), ("mirrored-repeat", MIRRORED_REPEAT))]
+    plate = with_uv_scale(geometry.plane(1.0, 1.0, segments=2), (2.0, 2.0))
+    plate_row(gltf, assets.aspect, materials, meshes=[plate, plate], names=["repeat", "mirrored-repeat"])
+
+
 # ------------------------------------------------------------- KHR anisotropy + GGX
 
 KHR_ANISOTROPY = {"anisotropyStrength": 0.6, "anisotropyRotation": 0.4}
@@ -287,5 +319,17 @@ SAMPLES = [
            "w = −1 keeps B = cross(N, T)·w up the image. The render must be mirror-symmetric; ignoring w "
            "flips every Δy on the right plate, lighting the pits from the wrong side.",
            ("TANGENT.w = −1", "mirrored uv", "spec eq. (1)", "deformation smooth"), mirrored_uv,
+           textures=("scratch-directional",), size=(320, 176)),
+    Sample("eight-bit-scratches", "features",
+           "Fig. 12's plates with an 8-bit scratch map and an 8-bit core normal map",
+           "The directional scratch map re-quantized to 8 bits, as the core normalTexture (left) and as the "
+           "scratch map (right). Filtered 8-bit values must keep their sub-code precision (spec §6.5).",
+           ("8-bit scratch map", "8-bit core normalTexture", "deformation smooth"), eight_bit_plate,
+           textures=("scratch-directional-8bit",), size=(320, 176)),
+    Sample("mirrored-repeat", "features",
+           "the scratch map tiled with REPEAT (left) and MIRRORED_REPEAT (right)",
+           "Two plates, uv × 2. On the right the sampler mirrors every second tile; Δ is not flipped there "
+           "(MIRRORED_REPEAT only addresses texels, spec §3.4).",
+           ("MIRRORED_REPEAT", "REPEAT", "spec §3.4 wrap modes"), mirrored_repeat,
            textures=("scratch-directional",), size=(320, 176)),
 ]

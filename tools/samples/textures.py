@@ -58,6 +58,7 @@ class TextureSpec:
     post: str | None = None                   # a step after the generator, in words
     maker: str | None = None                  # hand-made maps: a function name in this module
     args: tuple = field(default_factory=tuple)
+    bits: int = BITS                          # 16, or 8 for the re-quantized maps (issue 12 item 9)
 
     @property
     def file(self) -> str:
@@ -74,7 +75,7 @@ class TextureSpec:
     def sidecar(self, pixels: np.ndarray) -> dict:
         record = {
             "description": self.description,
-            "normal_map": {"file": Path(self.file).name, "bits": BITS, "encoding": NORMAL_ENCODING,
+            "normal_map": {"file": Path(self.file).name, "bits": self.bits, "encoding": NORMAL_ENCODING,
                            "size": [int(pixels.shape[1]), int(pixels.shape[0])],
                            "pixels_sha256": pixels_sha256(pixels)},
             "made_by": f"burnish samples build (burnish {__version__}), tools/samples/textures.py",
@@ -128,6 +129,17 @@ def invalid_texels(size: int, cell: int, seed: int) -> np.ndarray:
     return normal
 
 
+def requantized_8bit(source: str) -> np.ndarray:
+    """Another map of :data:`TEXTURES` re-quantized to 8 bits: c₈ = round((n + 1)/2 · 255) of its n.
+
+    What nearly every real normal map is: the flat texel becomes (128, 128, 255), Δ ≈ 0.0055
+    (spec §3.4), and a code step is 2/255 in n. Renderers must filter these as precisely as the
+    16-bit original (spec §6.5): llvmpipe's UNORM8 filtering does not (DESIGN §9).
+    """
+    n = decode(TEXTURES[source].pixels())
+    return np.rint((np.clip(n, -1.0, 1.0) + 1.0) * 0.5 * 255.0).astype(np.uint8)
+
+
 BUMPS = ScratchParams(size=256, seed=2, preset=None,
                       layers=(PitLayer(count=12, radius=(20.0, 30.0), depth=(0.85, 1.0)),))
 
@@ -144,6 +156,8 @@ TEXTURES: dict[str, TextureSpec] = {spec.name: spec for spec in (
                 params=BUMPS, post="domes"),
     TextureSpec("invalid-texels", "random scratches with every other 16-texel cell invalid (zero-length, "
                 "black, below the horizon, too short): Δ = 0 there", maker="invalid_texels", args=(128, 16, 9)),
+    TextureSpec("scratch-directional-8bit", "scratch-directional re-quantized to 8 bits (the usual normal-map "
+                "depth)", maker="requantized_8bit", args=("scratch-directional",), bits=8),
     *(TextureSpec(f"delta-{round(m * 100):03d}-{a:03d}", f"constant Δ = {m:g} at {a}° (CCW from +x)",
                   maker="constant", args=(m, a))
       for m, a in ((0.2, 0), (0.4, 0), (0.6, 0), (0.4, 90), (0.4, 45), (0.8, 0), (0.7, 30))),
