@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 
 from burnish.errors import CheckFailed
 
@@ -12,7 +13,9 @@ The table integrates the deformed distribution D' over the hemisphere, for the
 three distributions with matched highlight widths (e = (10, 100), α = sqrt(2/(e+2))),
 Δ at 30° from the tangent, each deformation mode, with and without the
 energy-conserving flag. "smooth-exact" is the non-normative exact inverse of eq. 4.
-Ratios are to the undeformed lobe.
+Ratios are to the undeformed lobe. ∫D′dω of GGX under the flagged smooth mode is
+infinite (its factor grows like 1/h_z at the rim, where GGX does not vanish) and is
+printed as "diverges".
 
 examples:
   burnish model energy
@@ -55,7 +58,12 @@ def _energy(args: argparse.Namespace) -> int:
     with tqdm(total=total, desc="integrating", unit="row", disable=args.json or None, leave=False) as bar:
         rows = energy_table(progress=bar.update)
     if args.json:
-        print(json.dumps(rows, indent=1))
+        # JSON has no infinity: a divergent ∫D′dω is null, with solid_diverges true.
+        for row in rows:
+            row["solid_diverges"] = not math.isfinite(row["solid"])
+            if row["solid_diverges"]:
+                row["solid"] = row["solid_ratio"] = None
+        print(json.dumps(rows, indent=1, allow_nan=False))
         return 0
     print("Energy of the deformed MDF D' (float64 quadrature, burnish reference model)")
     header = f"{'distribution':<18} {'params':<14} {'mode':<13} {'|Δ|':>5} {'EC':>3}  " \
@@ -69,9 +77,16 @@ def _energy(args: argparse.Namespace) -> int:
             print()
         previous = key
         params = "(" + ", ".join(f"{x:.3g}" for x in row["params"]) + ")"
+        if math.isfinite(row["solid"]):
+            solid = f"{row['solid']:>9.6f} {row['solid_ratio']:>8.5f}"
+        else:
+            solid = f"{'diverges':>9} {'(log)':>8}"
         print(f"{row['distribution']:<18} {params:<14} {row['mode']:<13} {row['delta']:>5.2f} "
               f"{'yes' if row['energy_conserving'] else 'no':>3}  {row['projected']:>11.6f} "
-              f"{row['projected_ratio']:>8.5f}  {row['solid']:>9.6f} {row['solid_ratio']:>8.5f}")
+              f"{row['projected_ratio']:>8.5f}  {solid}")
+    if any(not math.isfinite(row["solid"]) for row in rows):
+        print("\n∫D′dω diverges logarithmically for the flagged smooth mode where D does not vanish at the rim "
+              "(GGX): its factor grows like 1/h_z (spec §3.5); ∫D′(h·n)dω stays finite.")
     return 0
 
 

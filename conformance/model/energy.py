@@ -12,6 +12,12 @@ around the lobe centre C' = Δ, with
   lobe of width 1/sqrt(1e5) is resolved as well as a flat one;
 - the substitution r = s - (s/2)(1 - v)² on the outer half of each ray, which removes
   the 1/z singularity of ∫ D' dω at the rim.
+
+One integral does not exist: with the energy-conserving flag the smooth mode's factor grows like
+1/h_z at the rim (spec eq. (35)), so where D does not vanish at the rim (GGX; Ashikhmin–Shirley
+with an exponent 0) ∫ D' dω = ∫ D' / z dA diverges logarithmically, while ∫ D' dA stays finite
+(spec §3.5, §3.6). :func:`solid_angle_diverges` says when; :func:`energy` then returns inf for it
+instead of a quadrature value that only grows with the rim resolution.
 """
 
 from __future__ import annotations
@@ -42,7 +48,7 @@ def lobe_aspect(material):
     return float(b / a)  # Ward and GGX: widths scale with α_x, α_y
 
 
-def integrate_disk(g, center=(0.0, 0.0), aspect=1.0, rotation=0.0, angles=1024):
+def integrate_disk(g, center=(0.0, 0.0), aspect=1.0, rotation=0.0, angles=1024, rim_panels=RIM_PANELS):
     """∫_disk g dA by the polar quadrature described in the module docstring.
 
     Parameters
@@ -59,6 +65,9 @@ def integrate_disk(g, center=(0.0, 0.0), aspect=1.0, rotation=0.0, angles=1024):
         Rotation of the ellipse's x axis from the tangent.
     angles : int
         Trapezoid nodes in ψ.
+    rim_panels : int
+        Geometric panels on the outer half of each ray; the last one ends 2^-rim_panels of
+        the half-ray's (1 − v) parameter from the rim.
 
     Returns
     -------
@@ -80,7 +89,7 @@ def integrate_disk(g, center=(0.0, 0.0), aspect=1.0, rotation=0.0, angles=1024):
     inner_x = (0.5 * (lo + hi) + 0.5 * (hi - lo) * nodes).ravel()           # fraction of s
     inner_w = (0.5 * (hi - lo) * weights).ravel()
     # Outer half: r = s - (s/2)(1 - v)², v ∈ [0, 1], dr = s (1 - v) dv.
-    v_edges = np.append(1.0 - 2.0 ** -np.arange(RIM_PANELS, dtype=np.float64), 1.0)
+    v_edges = np.append(1.0 - 2.0 ** -np.arange(rim_panels, dtype=np.float64), 1.0)
     vlo, vhi = v_edges[:-1, None], v_edges[1:, None]
     v = (0.5 * (vlo + vhi) + 0.5 * (vhi - vlo) * nodes).ravel()
     v_w = (0.5 * (vhi - vlo) * weights).ravel()
@@ -103,7 +112,30 @@ def integrate_disk(g, center=(0.0, 0.0), aspect=1.0, rotation=0.0, angles=1024):
     return np.einsum("ar...,ar->...", values, weight)
 
 
-def energy(material, delta=(0.0, 0.0), mode=None, energy_conserving=None, angles=1024):
+def d_vanishes_at_rim(material):
+    """Whether D(p) → 0 as |p| → 1 in every direction (spec §3.2's distributions).
+
+    Ashikhmin–Shirley: z^ε with ε between the exponents, so unless an exponent is 0. Ward:
+    exp(−…/z²) always. GGX: never (D(rim) = 1/(π α_t α_b (x²/α_t² + y²/α_b²)²) > 0).
+    """
+    if material.distribution == "ashikhmin-shirley":
+        return min(material.params) > 0.0
+    return material.distribution == "ward"
+
+
+def solid_angle_diverges(material, delta, mode, energy_conserving):
+    """∫ D' dω is infinite: the flagged smooth factor (~1/h_z) on a D that does not vanish at the rim.
+
+    Then D' / z ~ 1/z² near the rim, and with dA = r dr dφ = z dz dφ / r the integral of
+    1/z² dA behaves like ∫ dz / z: a logarithmic divergence (spec §3.5, §3.6). ∫ D' dA
+    (~ ∫ dz) stays finite. Every other mode and flag keeps the factor bounded.
+    """
+    return (mode == "smooth" and bool(energy_conserving) and bool(np.any(np.asarray(delta) != 0.0))
+            and not d_vanishes_at_rim(material))
+
+
+def energy(material, delta=(0.0, 0.0), mode=None, energy_conserving=None, angles=1024, rim_panels=RIM_PANELS,
+           finite_only=True):
     """(∫ D' (h·n) dω, ∫ D' dω) of a material's deformed distribution.
 
     Parameters
@@ -111,6 +143,9 @@ def energy(material, delta=(0.0, 0.0), mode=None, energy_conserving=None, angles
     material : Material
     delta : (2,) float, the constant perturbation Δ
     mode, energy_conserving : override the material's deformation settings
+    rim_panels : radial resolution next to the rim (see :func:`integrate_disk`)
+    finite_only : return inf for ∫ D' dω where :func:`solid_angle_diverges` (False: the
+        quadrature's value at this rim resolution, which grows without bound with it)
 
     Returns
     -------
@@ -121,13 +156,16 @@ def energy(material, delta=(0.0, 0.0), mode=None, energy_conserving=None, angles
     delta = as_real(delta)
     d_prime = lambda h: d_deformed(h, delta, material.d, mode, material.rotation, ec)  # noqa: E731
     center = delta if mode != "none" else np.zeros(2)
-    kwargs = dict(center=center, aspect=lobe_aspect(material), rotation=material.rotation, angles=angles)
+    kwargs = dict(center=center, aspect=lobe_aspect(material), rotation=material.rotation, angles=angles,
+                  rim_panels=rim_panels)
     def both(h):
         value = d_prime(h)
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.stack((value, value / h[..., 2]), axis=-1)
 
     projected, solid = integrate_disk(both, **kwargs)
+    if finite_only and solid_angle_diverges(material, delta, mode, ec):
+        solid = np.inf
     return float(projected), float(solid)
 
 
@@ -158,7 +196,8 @@ def energy_table(progress=None):
 
     Returns a list of dicts with keys distribution, params, mode, delta,
     energy_conserving, projected, solid, projected_ratio, solid_ratio (ratios to the
-    undeformed lobe).
+    undeformed lobe). ``solid`` and ``solid_ratio`` are inf where ∫ D' dω diverges
+    (GGX, smooth, with the flag: :func:`solid_angle_diverges`).
     """
     rows = []
     modes = ("linear", "smooth", "smooth-exact")

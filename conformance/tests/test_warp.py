@@ -219,3 +219,34 @@ def test_float32_deformed_distribution(mode, exponents, magnitude, rng):
     grad_log_d = np.hypot(ex * u64[:, 0], ey * u64[:, 1])   # |∇ log D| to first order
     rel = np.abs(got[mask] - want[mask]) / want[mask]
     assert (rel <= 1e-5 + grad_log_d[mask] * UNWARP_FLOAT32_ERROR).all(), rel.max()
+
+
+def test_flagged_smooth_ggx_solid_angle_integral_diverges_and_projected_converges():
+    """Spec §3.5, §3.6: GGX × smooth × flag has ∫D′dA finite but ∫D′dω infinite (log at the rim).
+
+    Refining the radial resolution next to the rim by 4 geometric panels (each halves the
+    rim substitution's 1 − v, so the distance left to the rim shrinks 256-fold) adds the same
+    amount to ∫D′dω each time (the signature of ∫dz/z; measured +0.0737 per step at |Δ| = 0.4)
+    while ∫D′dA does not move. (Beyond ~18 panels float64 can no longer place nodes closer to
+    the rim.) The table once printed 2.54378 for this cell, the value of
+    the quadrature's cut-off, not of the integral. Ashikhmin–Shirley e = (10, 100) vanishes at
+    the rim, so its flagged smooth ∫D′dω converges under the same refinement.
+    """
+    from burnish.conformance.model.energy import solid_angle_diverges
+
+    as_material, _, ggx = table_materials()
+    delta = delta_at(0.4, np.radians(30))
+    coarse = energy(ggx, delta, "smooth", True, angles=256, rim_panels=6, finite_only=False)
+    fine = energy(ggx, delta, "smooth", True, angles=256, rim_panels=10, finite_only=False)
+    finer = energy(ggx, delta, "smooth", True, angles=256, rim_panels=14, finite_only=False)
+    assert abs(finer[0] - fine[0]) < 1e-8 * fine[0]                    # ∫D′dA converged
+    step1, step2 = fine[1] - coarse[1], finer[1] - fine[1]
+    # A convergent integral's increments would shrink geometrically; these stay equal (1 %).
+    assert step1 > 0.03 * coarse[1] and abs(step2 - step1) < 0.01 * step1, (coarse, fine, finer)
+    assert solid_angle_diverges(ggx, delta, "smooth", True)
+    assert energy(ggx, delta, "smooth", True, angles=256)[1] == np.inf
+    as_coarse = energy(as_material, delta, "smooth", True, angles=256, rim_panels=6)
+    as_fine = energy(as_material, delta, "smooth", True, angles=256, rim_panels=14)
+    assert abs(as_fine[1] - as_coarse[1]) < 1e-6 * as_coarse[1]
+    assert not solid_angle_diverges(as_material, delta, "smooth", True)
+    assert not solid_angle_diverges(ggx, delta, "linear", True) and not solid_angle_diverges(ggx, delta, "smooth", False)
