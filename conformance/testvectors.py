@@ -15,7 +15,7 @@ Added in format 2:
 
 - ``frames``: NORMAL, TANGENT, face, core normal-map texel → (T, B, N) (eq. (1), (36), §3.1).
 - ``ggxParameters``: roughness, KHR_materials_anisotropy → α_t, α_b, direction (eq. (8), (37)).
-- ``uvTransforms``: KHR_texture_transform of a uv (eq. (42)).
+- ``uvTransforms``: KHR_texture_transform of a uv (eq. (LOOKUP)).
 - ``images`` (small images stored in the file) and ``sampling``: bilinear filtering of the base
   level with the three wrap modes (§6.5).
 - ``scratchLookups`` and ``anisotropyLookups``: the whole lookup of a slot: transform, wrap,
@@ -285,7 +285,7 @@ def _transform(rng):
 
 
 def _uv_transform_cases(rng):
-    """Spec eq. (42); case 0–3 are KHR_texture_transform's example (the lower-left quadrant)."""
+    """Spec eq. (LOOKUP); case 0–3 are KHR_texture_transform's example (the lower-left quadrant)."""
     example = {"offset": [0.0, 1.0], "rotation": float(np.pi / 2), "scale": [0.5, 0.5]}
     cases = []
     for uv in ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)):

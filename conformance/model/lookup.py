@@ -20,7 +20,7 @@ WRAP_MODES = {REPEAT: "REPEAT", CLAMP_TO_EDGE: "CLAMP_TO_EDGE", MIRRORED_REPEAT:
 
 @quiet
 def transform_uv(uv, offset=(0.0, 0.0), rotation=0.0, scale=(1.0, 1.0)):
-    """KHR_texture_transform: uv' = offset + R(−r) S uv in (u, v); spec §3.4, eq. (42).
+    """KHR_texture_transform: uv' = offset + R(−r) S uv in (u, v); spec §3.4, eq. (LOOKUP).
 
     R(−r) = [[cos r, sin r], [−sin r, cos r]]: the sense of the extension's own example (offset
     (0, 1), rotation π/2, scale 0.5 selects the lower-left quadrant, rotated clockwise 90°).

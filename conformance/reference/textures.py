@@ -11,7 +11,7 @@
 - Wrap modes REPEAT, CLAMP_TO_EDGE and MIRRORED_REPEAT apply to the integer texel indices of
   the 2 × 2 footprint, as OpenGL does (GL 4.6 §8.14.2).
 - KHR_texture_transform maps the UVs before the lookup: uv' = offset + R(−r) S uv
-  (:func:`burnish.conformance.model.lookup.transform_uv`, spec eq. (42)).
+  (:func:`burnish.conformance.model.lookup.transform_uv`, spec eq. (LOOKUP)).
 - MIRRORED_REPEAT only addresses texels: Δ is not mirrored in mirrored tiles (spec §3.4).
 
 The scratch map then goes through spec eq. (17)–(19): Δ_texel of the *filtered* decoded

@@ -163,7 +163,7 @@ def test_vectors_ggx_parameters(ctx, programs, vectors):
 
 
 def test_vectors_uv_transforms(ctx, programs, vectors):
-    """Eq. (42) through the matrix the renderer builds: KHR_texture_transform's example included."""
+    """Eq. (LOOKUP) through the matrix the renderer builds: KHR_texture_transform's example included."""
     cases = vectors["uvTransforms"]
     rows = np.zeros((5, len(cases), 4), np.float32)
     rows[0, :, :2] = [c["uv"] for c in cases]
