@@ -7,20 +7,20 @@ seeds, so regenerating gives the same file. The file format (format 2) is docume
 
 Sections (format 1):
 
-- ``texels``: stored texel → Δ (spec eq. (16)–(19)).
-- ``warps``: h, Δ, mode → unwarped disk point p and the energy factor (eq. (22)–(26)).
-- ``brdf``: a material, Δ, l, v (tangent frame) → D' and f (eq. (10)–(15)).
+- ``texels``: stored texel → Δ (spec eq. (18)–(22)).
+- ``warps``: h, Δ, mode → unwarped disk point p and the energy factor (eq. (26)–(30)).
+- ``brdf``: a material, Δ, l, v (tangent frame) → D' and f (eq. (12)–(17)).
 
 Added in format 2:
 
-- ``frames``: NORMAL, TANGENT, face, core normal-map texel → (T, B, N) (eq. (1), (36), §3.1).
-- ``ggxParameters``: roughness, KHR_materials_anisotropy → α_t, α_b, direction (eq. (8), (37)).
-- ``uvTransforms``: KHR_texture_transform of a uv (eq. (LOOKUP)).
+- ``frames``: NORMAL, TANGENT, face, core normal-map texel → (T, B, N) (eq. (1), (2), §3.1).
+- ``ggxParameters``: roughness, KHR_materials_anisotropy → α_t, α_b, direction (eq. (9), (10)).
+- ``uvTransforms``: KHR_texture_transform of a uv (eq. (20)).
 - ``images`` (small images stored in the file) and ``sampling``: bilinear filtering of the base
   level with the three wrap modes (§6.5).
 - ``scratchLookups`` and ``anisotropyLookups``: the whole lookup of a slot: transform, wrap,
-  filter, then Δ (eq. (16)–(19)) or the GGX parameters (eq. (37)).
-- ``thresholds``: decoded vectors on both sides of the eq. (17) validity tests and the eq. (19)
+  filter, then Δ (eq. (18)–(22)) or the GGX parameters (eq. (10)).
+- ``thresholds``: decoded vectors on both sides of the eq. (19) validity tests and the eq. (22)
   clamp.
 
 Cases at the cone point p' = C' carry ``"conePoint": true`` (spec §3.5: within
@@ -221,7 +221,7 @@ def _frame_case(n0, t0, w, front, texel=None, bits=8, scale=1.0):
 
 
 def _frame_cases(rng):
-    """Spec §3.1: eq. (1), back faces, TANGENT.w, eq. (36) (core normal map first), degenerate tangents."""
+    """Spec §3.1: eq. (1), back faces, TANGENT.w, eq. (2) (core normal map first), degenerate tangents."""
     cases = []
     for i in range(60):                       # interpolated (non-unit, non-orthogonal) vertex frames
         n0 = _random_unit(rng) * rng.uniform(0.5, 2.0)
@@ -264,7 +264,7 @@ def _ggx_case(roughness, anisotropy, texel):
 
 
 def _ggx_cases(rng):
-    """Spec eq. (8) and (37), and the §3.2 width floor (roughness 0 and 0.005 fall under it)."""
+    """Spec eq. (9) and (10), and the §3.2 width floor (roughness 0 and 0.005 fall under it)."""
     cases = [_ggx_case(r, None, None) for r in (0.0, 0.005, 0.3, 1.0)]
     for i in range(36):
         roughness = float(rng.choice((0.0, 0.05, 0.3, 0.6, 1.0)))
@@ -285,7 +285,7 @@ def _transform(rng):
 
 
 def _uv_transform_cases(rng):
-    """Spec eq. (LOOKUP); case 0–3 are KHR_texture_transform's example (the lower-left quadrant)."""
+    """Spec eq. (20); case 0–3 are KHR_texture_transform's example (the lower-left quadrant)."""
     example = {"offset": [0.0, 1.0], "rotation": float(np.pi / 2), "scale": [0.5, 0.5]}
     cases = []
     for uv in ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)):
@@ -353,10 +353,10 @@ def _sampling_cases(rng, images):
 
 
 def _scratch_lookup_cases(rng, images):
-    """The scratch map's lookup: transform, wrap, filter, then eq. (16)–(19) on the filtered vector.
+    """The scratch map's lookup: transform, wrap, filter, then eq. (18)–(22) on the filtered vector.
 
     MIRRORED_REPEAT only addresses texels: Δ is not mirrored in mirrored tiles (spec §3.4), while a
-    negative KHR_texture_transform scale flips it (eq. (18)).
+    negative KHR_texture_transform scale flips it (eq. (21)).
     """
     cases = []
     for i in range(80):
@@ -368,7 +368,7 @@ def _scratch_lookup_cases(rng, images):
         scale = float(rng.choice((1.0, 0.5, 2.0, -1.0)))
         looked_up = uv if transform is None else transform_uv(uv, transform["offset"], transform["rotation"],
                                                               transform["scale"])
-        n = 2.0 * bilinear(image_values(image), looked_up, wrap_s, wrap_t) - 1.0     # eq. (16)
+        n = 2.0 * bilinear(image_values(image), looked_up, wrap_s, wrap_t) - 1.0     # eq. (18)
         rotation = transform["rotation"] if transform else 0.0
         signs = tuple(transform["scale"]) if transform else (1.0, 1.0)
         delta = clamp_delta(rotate_delta(delta_from_normal(n, scale), rotation, signs))
@@ -398,7 +398,7 @@ def _anisotropy_lookup_cases(rng, images):
 
 
 def _threshold_cases(rng):
-    """Decoded vectors on both sides of eq. (17)'s tests (|n_s|² ≥ 0.25, n_s.z > 0) and eq. (19)'s clamp.
+    """Decoded vectors on both sides of eq. (19)'s tests (|n_s|² ≥ 0.25, n_s.z > 0) and eq. (22)'s clamp.
 
     Each probe sits 1e-3 (relative) from its threshold: far outside float32 rounding (6e-8), so
     every implementation decides the same side.

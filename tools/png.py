@@ -5,7 +5,7 @@ generator writes its PNGs with this module (numpy and zlib only). The writer is 
 the same pixels, compression level and filter give the same bytes with the same zlib build (a
 different zlib, e.g. zlib-ng, may compress the same scanlines to different but equally valid
 bytes; the decoded pixels are identical). No colour chunks are written: scratch maps are linear
-data, decoded like glTF ``normalTexture`` (spec eq. (16)).
+data, decoded like glTF ``normalTexture`` (spec eq. (18)).
 
 Format reference: PNG (Third Edition), W3C Recommendation, §7 (filtering), §11 (chunks).
 

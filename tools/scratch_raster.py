@@ -42,7 +42,7 @@ BATCH_TEXELS = 1 << 18
 STRIP_TEXELS = 1 << 18
 # The cap slope |∇h| grows without bound at the rim (∂h/∂q ∝ 1/√(1 − q)); it is clamped here.
 # |∇h| = 7 gives a normal with n.z = 1/√50 and |n.xy|/|n| = 7/√50 = 0.990, the largest
-# perturbation |Δ| a consumer keeps (spec eq. (19)), so the clamp loses nothing a renderer
+# perturbation |Δ| a consumer keeps (spec eq. (22)), so the clamp loses nothing a renderer
 # would show and keeps every normal finite with n.z ≥ 0.141 > 0.
 MAX_SLOPE = 7.0
 # Floor under 1 − q before the square root in the gradient: keeps the division finite at the

@@ -277,7 +277,7 @@ class ScratchMap:
 
 
 def encode_normal(px: np.ndarray, py: np.ndarray, bits: int) -> np.ndarray:
-    """Unit normals (px, py, 1)/√(1 + px² + py²) as glTF codes (spec eq. (16) inverted).
+    """Unit normals (px, py, 1)/√(1 + px² + py²) as glTF codes (spec eq. (18) inverted).
 
     px, py : (...,) float64 tilts -> (..., 3) uint16 (bits = 16) or uint8 (bits = 8).
     """

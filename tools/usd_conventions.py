@@ -217,7 +217,7 @@ def inner_cone(outer: float, softness: float) -> float:
 
 
 def fallback_roughness(distribution: str, exponents, ward_roughness, core_roughness: float) -> float:
-    """UsdPreviewSurface roughness of the node's fallback: the glTF fallback of spec eq. (29)."""
+    """UsdPreviewSurface roughness of the node's fallback: the glTF fallback of spec eq. (39)."""
     from burnish.conformance.model.brdf import fallback_roughness as eq29
 
     return eq29(distribution, exponents, ward_roughness, core_roughness)

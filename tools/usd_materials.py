@@ -7,7 +7,7 @@ One material becomes (paths relative to the Material prim):
                            ``scratchedAnisotropy`` (only when the material uses the extension)
 ``PreviewSurface``         UsdPreviewSurface on the universal ``outputs:surface``: the glTF base
                            colour, metallic, normal, occlusion, emissive and opacity; roughness
-                           from spec eq. (29) for ashikhmin-shirley and ward
+                           from spec eq. (39) for ashikhmin-shirley and ward
 ``<Slot>Texture``          one UsdUVTexture per glTF texture slot (``BaseColorTexture``,
                            ``MetallicRoughnessTexture``, ``NormalTexture``, ``OcclusionTexture``,
                            ``EmissiveTexture``, ``ScratchTexture``), with the glTF factor folded
@@ -46,7 +46,7 @@ NODE_PRIM, PREVIEW_PRIM = "ScratchedAnisotropy", "PreviewSurface"
 # glTF sampler wrap modes ⇄ UsdUVTexture wrapS/wrapT tokens.
 WRAP_TO_USD = {10497: "repeat", 33071: "clamp", 33648: "mirror"}
 WRAP_FROM_USD = {"repeat": 10497, "clamp": 33071, "mirror": 33648}
-# Normal maps and the scratch map: n = 2c − 1 (spec eq. (16)); UsdUVTexture returns scale·c + bias.
+# Normal maps and the scratch map: n = 2c − 1 (spec eq. (18)); UsdUVTexture returns scale·c + bias.
 SIGNED_SCALE, SIGNED_BIAS = (2.0, 2.0, 2.0, 1.0), (-1.0, -1.0, -1.0, 0.0)
 # Properties of the extension object and the node inputs that hold them (CONTRACT.md "USD binding").
 EXTENSION_INPUTS = {"distribution": "distribution", "exponents": "exponents", "wardRoughness": "wardRoughness",
@@ -521,7 +521,7 @@ class NetworkReader:
             extension = extensions[EXTENSION]
             distribution = extension.get("distribution", "ashikhmin-shirley")
             if "roughnessFactor" not in pbr and "metallicRoughnessTexture" not in pbr and distribution != "ggx":
-                # A node without inputs:roughness (written by hand): the glTF fallback of spec eq. (29).
+                # A node without inputs:roughness (written by hand): the glTF fallback of spec eq. (39).
                 pbr["roughnessFactor"] = fallback_roughness(distribution, extension.get("exponents", (100.0, 100.0)),
                                                             extension.get("wardRoughness", (0.2, 0.2)), 1.0)
                 result["pbrMetallicRoughness"] = pbr
@@ -675,7 +675,7 @@ class NetworkReader:
             value = input_source(texture, name).value
             if value is not None and tuple(value) != expected:
                 self.warn(f"<{texture.GetPath()}>.inputs:{name}: {tuple(value)} is not {expected}; glTF decodes the "
-                          "scratch map as 2c − 1 (spec eq. (16))")
+                          "scratch map as 2c − 1 (spec eq. (18))")
         if scratch.channel != "rgb":
             self.warn(f"<{texture.GetPath()}>: the scratch map is read through outputs:{scratch.channel}, not rgb")
 

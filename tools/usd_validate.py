@@ -204,7 +204,7 @@ class _Checker:
         space = input_token(texture, "sourceColorSpace") or "auto"
         if space != "raw":
             self.add(ERROR, _site(texture.GetPath(), "inputs:sourceColorSpace"),
-                     f'"{space}" decodes the scratch map as colour (allowed: "raw"; spec eq. (16))')
+                     f'"{space}" decodes the scratch map as colour (allowed: "raw"; spec eq. (18))')
         for name, expected in (("scale", SIGNED_SCALE), ("bias", SIGNED_BIAS)):
             value = input_source(texture, name).value
             value = tuple(value) if value is not None else ((1.0,) * 4 if name == "scale" else (0.0,) * 4)

@@ -43,7 +43,7 @@ class ShaderError(RuntimeError):
 class ShadingOptions:
     """Renderer-wide choices that select shader variants.
 
-    technique : "mdf" (the spec), "normal-map" (the paper's naive baseline, spec eq. (30)) or
+    technique : "mdf" (the spec), "normal-map" (the paper's naive baseline, spec eq. (41)) or
         "none" (ignore the scratch map).
     deformation : None (each material's own mode) or a mode that overrides it.
     use_ibl, use_punctual : environment light and KHR_lights_punctual lights present.

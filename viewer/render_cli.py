@@ -31,7 +31,7 @@ examples:
 
 notes:
   Techniques: mdf = the spec (MDF deformation, default); normal-map = naive normal mapping
-  (spec eq. (30), comparison only); none = the scratch map ignored.
+  (spec eq. (41), comparison only); none = the scratch map ignored.
   A scene without lights and without --env gets one directional light over the camera's shoulder.
   PNG: linear x 2^EXPOSURE, tone map (pbr-neutral = Khronos PBR Neutral, clamp = none), sRGB.
   EXR: linear radiance, not exposed or tone mapped. The same inputs give the same pixels.

@@ -2,7 +2,7 @@
 
 No colour conversion and no alpha premultiplication: an 8-bit PNG gives uint8, a 16-bit PNG
 uint16, exactly as stored (the texture slot decides sRGB or linear; the scratch map is linear,
-spec eq. (16)). OpenImageIO is imported when the first image is decoded. It reads only from
+spec eq. (18)). OpenImageIO is imported when the first image is decoded. It reads only from
 files, so embedded images (data URIs, buffer views) go through a temporary file.
 """
 

@@ -9,7 +9,7 @@ Conventions
   [0, 1] or [-1, 1]); indices are uint32 triangles, three per face.
 - Images keep their stored values (uint8 or uint16, no colour conversion): the slot
   decides whether a texture is sRGB (base colour, emissive) or linear (everything
-  else, the scratch map in particular; spec eq. (16)).
+  else, the scratch map in particular; spec eq. (18)).
 - Equirectangular environments: direction d (world, unit) maps to
   u = 0.5 + atan2(d.x, -d.z) / 2π, v = acos(d.y) / π (row 0 is the zenith), after a
   rotation of the environment by ``rotation`` radians about +Y.
@@ -55,7 +55,7 @@ class TextureTransform:
         The rotation is [[cos r, sin r], [-sin r, cos r]] in (u, v): the sense that
         KHR_texture_transform's example (the lower-left quadrant, "rotated clockwise 90°")
         and its implementations use; its GLSL snippet gives this matrix when read row by
-        row. Spec §3.4 explains what this means for Δ (eq. (18)).
+        row. Spec §3.4 explains what this means for Δ (eq. (21)).
         """
         c, s = np.cos(self.rotation), np.sin(self.rotation)
         translation = np.array([[1, 0, self.offset[0]], [0, 1, self.offset[1]], [0, 0, 1]], float)

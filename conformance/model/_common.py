@@ -29,7 +29,7 @@ def norm2(a):
 
 
 def rotate2(p, angle):
-    """Rotate (..., 2) points counter-clockwise by ``angle`` radians (spec eq. (2))."""
+    """Rotate (..., 2) points counter-clockwise by ``angle`` radians (spec eq. (3))."""
     c, s = np.cos(angle), np.sin(angle)
     x, y = p[..., 0], p[..., 1]
     return np.stack((c * x - s * y, s * x + c * y), axis=-1)

@@ -1,8 +1,8 @@
-"""The complete BRDF of a material with the extension; spec §3.3, eq. (9)–(15).
+"""The complete BRDF of a material with the extension; spec §3.3, eq. (11)–(17).
 
 All vectors are in the shading tangent frame (T, B, N) of spec eq. (1): x along the
 tangent, y along the bitangent, z along the (core-normal-mapped) normal. The
-scratch perturbation Δ enters only through D' (spec eq. (25)); the shading frame is
+scratch perturbation Δ enters only through D' (spec eq. (29)); the shading frame is
 never tilted by it, except in the non-conformant ``"normal-map"`` technique that
 reproduces the paper's naive baseline.
 """
@@ -30,7 +30,7 @@ F0_DIELECTRIC = 0.04
 
 @quiet
 def ggx_alphas(roughness, anisotropy_strength=0.0):
-    """α_t, α_b of KHR_materials_anisotropy: α = r², α_t = mix(α, 1, s²), α_b = α; spec eq. (8)."""
+    """α_t, α_b of KHR_materials_anisotropy: α = r², α_t = mix(α, 1, s²), α_b = α; spec eq. (9)."""
     alpha = float(roughness) ** 2
     s2 = float(anisotropy_strength) ** 2
     return alpha + (1.0 - alpha) * s2, alpha
@@ -74,7 +74,7 @@ class Material:
 
 
 def fallback_roughness(distribution, exponents=(100.0, 100.0), ward_roughness=(0.2, 0.2), core_roughness=None):
-    """roughnessFactor of the core pbrMetallicRoughness fallback an exporter writes; spec eq. (29).
+    """roughnessFactor of the core pbrMetallicRoughness fallback an exporter writes; spec eq. (39).
 
     Ashikhmin–Shirley: α_i = sqrt(2/(e_i + 2)) (Walter et al. 2007, Phong ↔ Beckmann); Ward: α_i as
     given; roughness = (α_x α_y)^{1/4} (glTF's α = roughness², the geometric mean of the two
@@ -93,7 +93,7 @@ def fallback_roughness(distribution, exponents=(100.0, 100.0), ward_roughness=(0
 
 @quiet
 def f_schlick(f0, voh):
-    """Schlick's Fresnel F = F0 + (1 - F0)(1 - VoH)⁵; spec eq. (9).
+    """Schlick's Fresnel F = F0 + (1 - F0)(1 - VoH)⁵; spec eq. (11).
 
     f0 : (3,) or (..., 3) float64; voh : (...) float64 in [0, 1]. Returns (..., 3).
     """
@@ -104,21 +104,21 @@ def f_schlick(f0, voh):
 
 @quiet
 def v_ashikhmin_shirley(nol, nov, voh):
-    """V_AS = 1 / (4 VoH max(NoL, NoV)); Ashikhmin & Shirley 2000 eq. 4, spec eq. (11)."""
+    """V_AS = 1 / (4 VoH max(NoL, NoV)); Ashikhmin & Shirley 2000 eq. 4, spec eq. (13)."""
     nol, nov, voh = as_real(nol, nov, voh)
     return 1.0 / (4.0 * voh * np.maximum(nol, nov))
 
 
 @quiet
 def v_ward(nol, nov, noh):
-    """V_Ward = NoH⁴ / (4 sqrt(NoL NoV)); Ward 1992 eq. 5b with spec eq. (6), spec eq. (12)."""
+    """V_Ward = NoH⁴ / (4 sqrt(NoL NoV)); Ward 1992 eq. 5b with spec eq. (7), spec eq. (14)."""
     nol, nov, noh = as_real(nol, nov, noh)
     return noh**4 / (4.0 * np.sqrt(nol * nov))
 
 
 @quiet
 def v_ggx(l_a, v_a, at, ab):
-    """Height-correlated anisotropic Smith V for GGX; Heitz 2014, spec eq. (13).
+    """Height-correlated anisotropic Smith V for GGX; Heitz 2014, spec eq. (15).
 
     V = 1 / (2 (NoL |(α_t ToV, α_b BoV, NoV)| + NoV |(α_t ToL, α_b BoL, NoL)|)).
 
@@ -134,19 +134,19 @@ def v_ggx(l_a, v_a, at, ab):
 
 @quiet
 def f_diffuse(base_color, metallic, voh):
-    """(1 - metallic)(1 - F_dielectric) baseColor / π; glTF 2.0 appendix B, spec eq. (14)."""
+    """(1 - metallic)(1 - F_dielectric) baseColor / π; glTF 2.0 appendix B, spec eq. (16)."""
     base_color = as_real(base_color)
     f_dielectric = F0_DIELECTRIC + (1.0 - F0_DIELECTRIC) * (1.0 - np.clip(voh, 0.0, 1.0)) ** 5
     return (1.0 - metallic) * (1.0 - f_dielectric)[..., None] * base_color / np.pi
 
 
 def _to_anisotropy_frame(vec, rotation):
-    """Rotate the x, y components of (..., 3) tangent-frame vectors by -θ (spec eq. (2))."""
+    """Rotate the x, y components of (..., 3) tangent-frame vectors by -θ (spec eq. (3))."""
     return np.concatenate((rotate2(vec[..., :2], -rotation), vec[..., 2:]), axis=-1)
 
 
 def _tilted_frame(delta):
-    """Orthonormal frame (T̃, B̃, ñ) of the naive baseline: ñ = (Δx, Δy, sqrt(1 - |Δ|²)), spec eq. (30)."""
+    """Orthonormal frame (T̃, B̃, ñ) of the naive baseline: ñ = (Δx, Δy, sqrt(1 - |Δ|²)), spec eq. (41)."""
     dx, dy = delta[..., 0], delta[..., 1]
     n = np.stack((dx, dy, np.sqrt(np.clip(1.0 - dx * dx - dy * dy, 0.0, 1.0))), axis=-1)
     t = np.zeros_like(n)
@@ -159,7 +159,7 @@ def _tilted_frame(delta):
 
 @quiet
 def brdf(l, v, material, delta=(0.0, 0.0), technique="mdf"):
-    """f(l, v) = f_d + F · D' · V of spec eq. (10)–(15), per RGB channel.
+    """f(l, v) = f_d + F · D' · V of spec eq. (12)–(17), per RGB channel.
 
     Parameters
     ----------
@@ -167,9 +167,9 @@ def brdf(l, v, material, delta=(0.0, 0.0), technique="mdf"):
         Unit light and view directions in the tangent frame (T, B, N).
     material : Material
     delta : (..., 2) float64
-        Clamped scratch perturbation Δ in the tangent frame (spec eq. (19)).
+        Clamped scratch perturbation Δ in the tangent frame (spec eq. (22)).
     technique : {"mdf", "normal-map", "none"}
-        "mdf" is the spec; "normal-map" is the paper's naive baseline (eq. (30)),
+        "mdf" is the spec; "normal-map" is the paper's naive baseline (eq. (41)),
         "none" ignores the scratch map. Only "mdf" is conformant.
 
     Returns

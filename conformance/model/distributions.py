@@ -1,8 +1,8 @@
 """Microfacet distributions D of the spec, evaluated on the projected disk (spec §3.2).
 
 Every D here takes ``p``, the point of the unit disk that a unit half vector h
-projects to (``p = h.xy`` in the anisotropy frame, spec eq. (3)), because the
-deformation of spec eq. (25) hands D a warped disk point, not a half vector.
+projects to (``p = h.xy`` in the anisotropy frame, spec eq. (4)), because the
+deformation of spec eq. (29) hands D a warped disk point, not a half vector.
 ``z = sqrt(1 - |p|^2)`` is h.z. Every D is a density per solid angle of h.
 
 Conventions shared by all functions:
@@ -23,7 +23,7 @@ TWO_PI = 2.0 * np.pi
 
 @quiet
 def log1p_ratio(s):
-    """L(s) = log1p(-s) / s with its limit L(0) = -1; spec eq. (5).
+    """L(s) = log1p(-s) / s with its limit L(0) = -1; spec eq. (6).
 
     Parameters
     ----------
@@ -41,7 +41,7 @@ def log1p_ratio(s):
 
 @quiet
 def d_ashikhmin_shirley(p, ex, ey):
-    """Ashikhmin–Shirley anisotropic Phong distribution; paper eq. 1, spec eq. (4) in the form (5).
+    """Ashikhmin–Shirley anisotropic Phong distribution; paper eq. 1, spec eq. (5) in the form (6).
 
     D = sqrt((ex+1)(ey+1)) / (2π) · z^((ex x² + ey y²)/(x² + y²)), evaluated as
     N · exp(½ (ex x² + ey y²) · L(x² + y²)), which needs neither pow nor atan2 and is
@@ -70,7 +70,7 @@ def d_ashikhmin_shirley(p, ex, ey):
 
 
 #: Smallest Ward or GGX width α (spec §3.2, "Smallest widths"): widths below it are raised to
-#: it before eq. (6), (7), (13) and the samplers (32), (33) are evaluated. Below ~1e-19 the
+#: it before eq. (7), (8), (15) and the samplers (34), (35) are evaluated. Below ~1e-19 the
 #: product α_x α_y underflows float32 and D becomes ∞ · 0; GGX at roughness 0 is a delta
 #: function. 1e-4 is far narrower than any texel-resolved highlight.
 ALPHA_MIN = 1e-4
@@ -83,7 +83,7 @@ def floor_widths(a, b):
 
 @quiet
 def d_ward(p, ax, ay):
-    """Ward's anisotropic Gaussian distribution in its Beckmann-normalized form; spec eq. (6).
+    """Ward's anisotropic Gaussian distribution in its Beckmann-normalized form; spec eq. (7).
 
     D = exp(-(x²/αx² + y²/αy²) / z²) / (π αx αy z⁴)  (Ward 1992; Walter 2005), with
     ∫ D z dω = 1.
@@ -113,7 +113,7 @@ def d_ward(p, ax, ay):
 
 @quiet
 def d_ggx(p, at, ab):
-    """Anisotropic GGX (Trowbridge–Reitz) distribution; spec eq. (7).
+    """Anisotropic GGX (Trowbridge–Reitz) distribution; spec eq. (8).
 
     D = 1 / (π αt αb (x²/αt² + y²/αb² + z²)²)  (Walter et al. 2007; Burley 2012;
     KHR_materials_anisotropy), with ∫ D z dω = 1.
@@ -143,7 +143,7 @@ def d_ggx(p, at, ab):
 
 @quiet
 def d_tilted(h, n_tilted, d):
-    """Naive normal mapping (paper eq. 2; spec eq. (30)): D with h·n replaced by h·ñ.
+    """Naive normal mapping (paper eq. 2; spec eq. (41)): D with h·n replaced by h·ñ.
 
     The azimuth φ stays that of h in the unperturbed frame; only the polar angle is
     measured from the tilted normal ñ. Comparison technique only, not conformant.

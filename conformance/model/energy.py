@@ -14,7 +14,7 @@ around the lobe centre C' = Δ, with
   the 1/z singularity of ∫ D' dω at the rim.
 
 One integral does not exist: with the energy-conserving flag the smooth mode's factor grows like
-1/h_z at the rim (spec eq. (35)), so where D does not vanish at the rim (GGX; Ashikhmin–Shirley
+1/h_z at the rim (spec eq. (31)), so where D does not vanish at the rim (GGX; Ashikhmin–Shirley
 with an exponent 0) ∫ D' dω = ∫ D' / z dA diverges logarithmically, while ∫ D' dA stays finite
 (spec §3.5, §3.6). :func:`solid_angle_diverges` says when; :func:`energy` then returns inf for it
 instead of a quadrature value that only grows with the rim resolution.
@@ -178,7 +178,7 @@ def ashikhmin_shirley_closed_forms(ex, ey):
 
 
 #: The materials of the energy table: highlight widths matched through
-#: α = sqrt(2/(e+2)) (spec eq. (29)), e = (10, 100).
+#: α = sqrt(2/(e+2)) (spec eq. (39)), e = (10, 100).
 TABLE_EXPONENTS = (10.0, 100.0)
 TABLE_DELTAS = (0.05, 0.1, 0.2, 0.4, 0.6, 0.8)
 #: Direction of Δ in the table: 30° from the tangent, so neither lobe axis is special.

@@ -49,7 +49,7 @@ def orthogonal_tangent(n, t0):
 
 @quiet
 def shading_frame(n0, t0, w, front=True, normal_ts=None):
-    """The shading frame (T, B, N) of spec eq. (1) and (36).
+    """The shading frame (T, B, N) of spec eq. (1) and (2).
 
     Parameters
     ----------

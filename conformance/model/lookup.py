@@ -1,6 +1,6 @@
 """Texture lookups: KHR_texture_transform, wrap modes, bilinear filtering, KHR anisotropy.
 
-Spec §3.4 (the transform of the lookup, eq. (18)), §3.2 (eq. (8), (37): roughness and
+Spec §3.4 (the transform of the lookup, eq. (21)), §3.2 (eq. (9), (10): roughness and
 KHR_materials_anisotropy to widths and direction) and §6.5 (bilinear filtering of the base
 level, the three wrap modes). The reference renderer samples every texture through these
 functions; the test vectors' ``uvTransforms``, ``sampling``, ``scratchLookups`` and
@@ -20,7 +20,7 @@ WRAP_MODES = {REPEAT: "REPEAT", CLAMP_TO_EDGE: "CLAMP_TO_EDGE", MIRRORED_REPEAT:
 
 @quiet
 def transform_uv(uv, offset=(0.0, 0.0), rotation=0.0, scale=(1.0, 1.0)):
-    """KHR_texture_transform: uv' = offset + R(−r) S uv in (u, v); spec §3.4, eq. (LOOKUP).
+    """KHR_texture_transform: uv' = offset + R(−r) S uv in (u, v); spec §3.4, eq. (20).
 
     R(−r) = [[cos r, sin r], [−sin r, cos r]]: the sense of the extension's own example (offset
     (0, 1), rotation π/2, scale 0.5 selects the lower-left quadrant, rotated clockwise 90°).
@@ -84,7 +84,7 @@ def bilinear(values, uv, wrap_s=REPEAT, wrap_t=REPEAT):
 
 @quiet
 def khr_anisotropy(roughness, strength=0.0, rotation=0.0, texel=None):
-    """GGX widths and direction from roughness and KHR_materials_anisotropy; spec eq. (8), (37).
+    """GGX widths and direction from roughness and KHR_materials_anisotropy; spec eq. (9), (10).
 
     Parameters
     ----------
@@ -97,8 +97,8 @@ def khr_anisotropy(roughness, strength=0.0, rotation=0.0, texel=None):
 
     Returns
     -------
-    alpha_t, alpha_b : (...) float64, eq. (8) before the width floor of §3.2.
-    axis : (..., 2) float64, (cos θ, sin θ) with θ of eq. (37).
+    alpha_t, alpha_b : (...) float64, eq. (9) before the width floor of §3.2.
+    axis : (..., 2) float64, (cos θ, sin θ) with θ of eq. (10).
     """
     r = np.clip(as_real(roughness), 0.0, 1.0)
     alpha = r * r

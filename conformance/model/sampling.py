@@ -1,9 +1,9 @@
-"""Half-vector sampling with pdfs, undeformed and deformed; spec §3.7 and eq. (28).
+"""Half-vector sampling with pdfs, undeformed and deformed; spec §3.7 and eq. (36).
 
 Every sampler maps ``u`` (..., 2) in [0, 1)² to a unit half vector h (..., 3) in the
 frame the distribution is defined in (the anisotropy frame) and comes with the pdf
 per solid angle of the h it draws. The deformed sampler draws p from D, pushes it
-through the forward warp and returns the pdf of the pushed point (spec eq. (28)).
+through the forward warp and returns the pdf of the pushed point (spec eq. (36)).
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ def _from_spherical(cos_theta, phi):
 
 @quiet
 def sample_ashikhmin_shirley(u, ex, ey):
-    """Draw h with density D_AS per solid angle; Ashikhmin & Shirley 2000 §3, spec eq. (31).
+    """Draw h with density D_AS per solid angle; Ashikhmin & Shirley 2000 §3, spec eq. (33).
 
     φ = atan2(sqrt(ex+1) sin 2πu₁, sqrt(ey+1) cos 2πu₁) (their quadrant-wise
     tan φ = sqrt((ex+1)/(ey+1)) tan(πξ/2) in one expression), and
@@ -70,7 +70,7 @@ def _sample_slope_distribution(u, ax, ay, tan2_theta):
 
 @quiet
 def sample_ward(u, ax, ay):
-    """Draw h with density D_Ward · h.z; Walter 2005 (Ward sampling), spec eq. (32).
+    """Draw h with density D_Ward · h.z; Walter 2005 (Ward sampling), spec eq. (34).
 
     tan²θ = -log(1 - u₂) / (cos²φ/α_x² + sin²φ/α_y²). Returns (..., 3) float64.
     """
@@ -81,7 +81,7 @@ def sample_ward(u, ax, ay):
 
 @quiet
 def sample_ggx(u, at, ab):
-    """Draw h with density D_GGX · h.z; Walter et al. 2007 eq. 35–36, spec eq. (33).
+    """Draw h with density D_GGX · h.z; Walter et al. 2007 eq. 35–36, spec eq. (35).
 
     tan²θ = u₂ / ((1 - u₂)(cos²φ/α_t² + sin²φ/α_b²)). Returns (..., 3) float64.
     """
@@ -134,7 +134,7 @@ class Sampler:
 
 @quiet
 def sample_deformed(u, sampler, delta, mode):
-    """Sample the deformed MDF: draw p from D, push it through the forward warp; spec eq. (28).
+    """Sample the deformed MDF: draw p from D, push it through the forward warp; spec eq. (36).
 
     Parameters
     ----------
@@ -179,8 +179,8 @@ def sample_deformed(u, sampler, delta, mode):
 def pdf_deformed(h_prime, sampler, delta, mode):
     """Density per solid angle of :func:`sample_deformed` at given h' (..., 3).
 
-    Inverts the forward warp exactly (linear: spec eq. (23); smooth: the Newton
-    inverse of spec eq. (27)) and applies spec eq. (28). 0 for h'.z ≤ 0.
+    Inverts the forward warp exactly (linear: spec eq. (27); smooth: the Newton
+    inverse of spec eq. (32)) and applies spec eq. (36). 0 for h'.z ≤ 0.
     """
     h_prime, delta = as_real(h_prime, delta)
     if mode == "none":

@@ -1,4 +1,4 @@
-"""Scratch-map texel decoding to the perturbation Δ; spec §3.4, eq. (16)–(19)."""
+"""Scratch-map texel decoding to the perturbation Δ; spec §3.4, eq. (18)–(22)."""
 
 from __future__ import annotations
 
@@ -6,18 +6,18 @@ import numpy as np
 
 from ._common import as_real, norm2, quiet, rotate2
 
-#: |Δ| clamp of spec eq. (19). The inverse warps are ill-conditioned as |Δ| → 1;
+#: |Δ| clamp of spec eq. (22). The inverse warps are ill-conditioned as |Δ| → 1;
 #: at 0.99 the float32 error of the stable unwarp is 2e-6 (DESIGN §3).
 DELTA_MAX = 0.99
 
 #: Texels whose scaled, decoded vector is shorter than 0.5 carry no usable
-#: direction (a zero or corrupted texel); spec eq. (17) maps them to Δ = 0.
+#: direction (a zero or corrupted texel); spec eq. (19) maps them to Δ = 0.
 MIN_LENGTH2 = 0.25
 
 
 @quiet
 def decode_texel(c, bits=8):
-    """Decode stored channel values to [-1, 1]: n = 2c / (2^bits - 1) - 1; spec eq. (16).
+    """Decode stored channel values to [-1, 1]: n = 2c / (2^bits - 1) - 1; spec eq. (18).
 
     Parameters
     ----------
@@ -36,7 +36,7 @@ def decode_texel(c, bits=8):
 
 @quiet
 def delta_from_normal(n, scale=1.0):
-    """Δ_texel = n_s.xy / |n_s| with n_s = (scale·n.x, scale·n.y, n.z); spec eq. (16)–(17).
+    """Δ_texel = n_s.xy / |n_s| with n_s = (scale·n.x, scale·n.y, n.z); spec eq. (18)–(19).
 
     Invalid texels (|n_s|² < 0.25 or n_s.z ≤ 0, and non-finite ones) give Δ = 0.
 
@@ -62,7 +62,7 @@ def delta_from_normal(n, scale=1.0):
 
 @quiet
 def rotate_delta(delta, rotation=0.0, scale_sign=(1.0, 1.0)):
-    """Carry Δ_texel into the (T, B) frame through KHR_texture_transform; spec eq. (18).
+    """Carry Δ_texel into the (T, B) frame through KHR_texture_transform; spec eq. (21).
 
     Δ = diag(sgn s_x, sgn s_y) · R(-r) · Δ_texel. KHR_texture_transform turns the UVs
     with uv' = R(-r) S uv in plain (u, v) coordinates (its example that picks the lower
@@ -87,7 +87,7 @@ def rotate_delta(delta, rotation=0.0, scale_sign=(1.0, 1.0)):
 
 @quiet
 def clamp_delta(delta, limit=DELTA_MAX):
-    """Δ · min(1, limit / |Δ|); spec eq. (19). Returns (..., 2) float64."""
+    """Δ · min(1, limit / |Δ|); spec eq. (22). Returns (..., 2) float64."""
     delta = as_real(delta)
     length = np.sqrt(norm2(delta))
     factor = np.where(length > limit, limit / length, 1.0)
@@ -96,7 +96,7 @@ def clamp_delta(delta, limit=DELTA_MAX):
 
 @quiet
 def scratch_delta(c, bits=8, scale=1.0, rotation=0.0, scale_sign=(1.0, 1.0)):
-    """The whole texel pipeline of spec eq. (16)–(19): stored texel → clamped Δ in (T, B).
+    """The whole texel pipeline of spec eq. (18)–(22): stored texel → clamped Δ in (T, B).
 
     Parameters
     ----------

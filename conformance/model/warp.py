@@ -6,8 +6,8 @@ R / R' the points where the ray from C through p (from C' through p') meets the 
 
 Shapes: ``p`` and ``delta`` are (..., 2) float64 and broadcast; ``h`` is (..., 3)
 float64, a unit half vector in the tangent frame (its z feeds the cancellation-free
-ray ratio of spec eq. (22)). |Δ| < 1 is assumed (callers clamp with
-:func:`burnish.conformance.model.texels.clamp_delta`, spec eq. (19)).
+ray ratio of spec eq. (26)). |Δ| < 1 is assumed (callers clamp with
+:func:`burnish.conformance.model.texels.clamp_delta`, spec eq. (22)).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from ._common import as_real, dot2, norm2, quiet, rotate2
 
 MODES = ("none", "linear", "smooth")
 #: Deformation variants for accuracy studies only: "smooth-exact" is D(T_smooth⁻¹(h))
-#: with the Newton inverse of spec eq. (27).
+#: with the Newton inverse of spec eq. (32).
 NONNORMATIVE_MODES = ("smooth-exact",)
 
 #: Cone-point radius of the energy factor (spec §3.5, "Cone points"): where |p' − Δ| ≤ this,
@@ -44,7 +44,7 @@ def _unit(p):
 
 @quiet
 def warp_linear(p, delta):
-    """Linear warp T(p) = p + (1 - |p|) Δ; paper eq. 3, spec eq. (20).
+    """Linear warp T(p) = p + (1 - |p|) Δ; paper eq. 3, spec eq. (23).
 
     A bijection of the closed disk onto itself for |Δ| < 1: the segment C→R maps
     linearly onto C'→R. Returns (..., 2) float64.
@@ -56,7 +56,7 @@ def warp_linear(p, delta):
 
 @quiet
 def warp_smooth(p, delta):
-    """Smooth warp T(p) = p + sqrt(1 - |p|) Δ; paper eq. 4, spec eq. (21).
+    """Smooth warp T(p) = p + sqrt(1 - |p|) Δ; paper eq. 4, spec eq. (24).
 
     Not a bijection: it folds where 1 - |p| < (Δ·p̂)²/4 and pushes a band of the
     disk past the rim (DESIGN §4). Points with |p| > 1 are outside its domain and
@@ -70,7 +70,7 @@ def warp_smooth(p, delta):
 
 @quiet
 def ray_ratio(h, delta):
-    """t(p') = |R'p'| / |R'C'| in the cancellation-free form of spec eq. (22).
+    """t(p') = |R'p'| / |R'C'| in the cancellation-free form of spec eq. (26).
 
     With w = p' - Δ, c = h.z², k = 1 - |Δ|²:
     t = c / (k - Δ·w + sqrt((Δ·w)² + k |w|²)).
@@ -113,7 +113,7 @@ def ray_ratio_literal(p_prime, delta):
 
 @quiet
 def unwarp_linear(h, delta):
-    """Exact inverse of the linear warp, T⁻¹(p') = p' - t Δ; paper eq. 5, spec eq. (23).
+    """Exact inverse of the linear warp, T⁻¹(p') = p' - t Δ; paper eq. 5, spec eq. (27).
 
     Returns the undeformed disk point p, (..., 2) float64.
     """
@@ -123,7 +123,7 @@ def unwarp_linear(h, delta):
 
 @quiet
 def unwarp_smooth(h, delta):
-    """The normative smooth unwarp A(p') = p' - sqrt(t) Δ; paper eq. 5, spec eq. (24).
+    """The normative smooth unwarp A(p') = p' - sqrt(t) Δ; paper eq. 5, spec eq. (28).
 
     Only an approximation of the inverse of :func:`warp_smooth` (L1 error of D'
     about 0.3–0.8 |Δ|², DESIGN §4); the spec makes it normative because it is what
@@ -137,7 +137,7 @@ def unwarp_smooth(h, delta):
 
 @quiet
 def unwarp_smooth_exact(h, delta, steps=12):
-    """Exact inverse of the smooth warp by safeguarded Newton; spec eq. (27), non-normative.
+    """Exact inverse of the smooth warp by safeguarded Newton; spec eq. (32), non-normative.
 
     Solves f(s) = s² + |p' - sΔ| - 1 = 0 for s = sqrt(1 - |p|) and returns
     p = p' - sΔ. f is convex with f(0) = |p'| - 1 < 0 and f(1) = |p' - Δ| ≥ 0, so the
@@ -183,7 +183,7 @@ def unwarp_smooth_exact(h, delta, steps=12):
 
 @quiet
 def jacobian_linear(p, delta):
-    """det DT of the linear warp at p: J = 1 - Δ·p̂; spec eq. (26) and (28).
+    """det DT of the linear warp at p: J = 1 - Δ·p̂; spec eq. (30) and (36).
 
     J is direction-dependent at p = 0 (a cone point); the value returned there is 1,
     the mean over directions. Returns (...) float64.
@@ -195,7 +195,7 @@ def jacobian_linear(p, delta):
 
 @quiet
 def jacobian_smooth(p, delta):
-    """det DT of the smooth warp at p: J = 1 - Δ·p̂ / (2 sqrt(1 - |p|)); spec eq. (28).
+    """det DT of the smooth warp at p: J = 1 - Δ·p̂ / (2 sqrt(1 - |p|)); spec eq. (36).
 
     Negative in the fold band 1 - |p| < (Δ·p̂)²/4; -inf on the rim unless Δ·p̂ = 0.
     Returns (...) float64.
@@ -207,7 +207,7 @@ def jacobian_smooth(p, delta):
 
 @quiet
 def jacobian_unwarp_smooth(h, delta):
-    """det DA(p') of the normative smooth unwarp, 1 - Δ·∇sqrt(t); spec eq. (26).
+    """det DA(p') of the normative smooth unwarp, 1 - Δ·∇sqrt(t); spec eq. (30).
 
     With m = k - Δ·w + q, q = sqrt((Δ·w)² + k|w|²) and c = 1 - |p'|²:
     ∇t = (-2p' m - c ∇m) / m², ∇m = -Δ + ((Δ·w) Δ + k w) / q, ∇sqrt(t) = ∇t / (2 sqrt(t)).
@@ -237,7 +237,7 @@ def jacobian_unwarp_smooth(h, delta):
 
 @quiet
 def unwarp(h, delta, mode):
-    """U(p') of spec eq. (25) for ``mode`` in {"none", "linear", "smooth"}."""
+    """U(p') of spec eq. (29) for ``mode`` in {"none", "linear", "smooth"}."""
     if mode == "none":
         return as_real(h)[..., :2]
     if mode == "linear":
@@ -251,7 +251,7 @@ def unwarp(h, delta, mode):
 
 @quiet
 def energy_factor(h, delta, mode):
-    """The energy-conserving factor of spec eq. (26) at h (1 for mode "none").
+    """The energy-conserving factor of spec eq. (30) at h (1 for mode "none").
 
     linear: 1 / J_lin(T⁻¹(p')); smooth: |det DA(p')|; smooth-exact (non-normative):
     1 / |J_smooth(T_smooth⁻¹(p'))|. Returns (...) float64.
@@ -274,14 +274,14 @@ def energy_factor(h, delta, mode):
 
 @quiet
 def d_deformed(h, delta, d, mode, rotation=0.0, energy_conserving=False):
-    """The deformed distribution D'(h) = D(R(-θ) U(p')); spec eq. (25) (and (26) when flagged).
+    """The deformed distribution D'(h) = D(R(-θ) U(p')); spec eq. (29) (and (30) when flagged).
 
     Parameters
     ----------
     h : (..., 3) float64
         Unit half vector in the tangent frame.
     delta : (..., 2) float64
-        Clamped perturbation Δ in the tangent frame (spec eq. (16)–(19)).
+        Clamped perturbation Δ in the tangent frame (spec eq. (18)–(22)).
     d : callable
         A distribution of :mod:`.distributions` with its parameters bound, ``d(p)``,
         where p is in the anisotropy frame.

@@ -8,22 +8,22 @@ matches the shader raises, so a mutant cannot silently turn into the correct vie
 
 The bugs (:data:`MUTANTS`, in this order):
 
-- ``naive-normal-map``: the scratch map tilts the shading normal (paper eq. 2, spec eq. (30))
+- ``naive-normal-map``: the scratch map tilts the shading normal (paper eq. 2, spec eq. (41))
   instead of deforming the MDF; the viewer's own ``--technique normal-map``.
-- ``linear-for-smooth``: the linear warp (eq. (20), (23)) where deformation ``smooth`` asks for
-  eq. (21), (24); the define ``DEFORMATION_SMOOTH`` is compiled as ``DEFORMATION_LINEAR``.
+- ``linear-for-smooth``: the linear warp (eq. (23), (27)) where deformation ``smooth`` asks for
+  eq. (24), (28); the define ``DEFORMATION_SMOOTH`` is compiled as ``DEFORMATION_LINEAR``.
 - ``flipped-rotation``: the extension's ``rotation`` turns the anisotropy axes clockwise (sin θ
-  negated in eq. (2)).
-- ``flipped-texture-rotation``: Δ turned by +r instead of −r under KHR_texture_transform (eq. (18)).
+  negated in eq. (3)).
+- ``flipped-texture-rotation``: Δ turned by +r instead of −r under KHR_texture_transform (eq. (21)).
 - ``ignored-bitangent-sign``: TANGENT.w ignored, B = cross(N, T) always (eq. (1)); wrong only
   where w = −1, i.e. on mirrored uv (the ``mirrored-uv`` sample).
-- ``srgb-scratch-map``: the scratch map decoded as if sRGB-encoded (a 2.2 power before eq. (16),
+- ``srgb-scratch-map``: the scratch map decoded as if sRGB-encoded (a 2.2 power before eq. (18),
   which says linear).
-- ``missing-fresnel``: F = F0, Schlick's term dropped (eq. (9)).
+- ``missing-fresnel``: F = F0, Schlick's term dropped (eq. (11)).
 - ``wrong-as-normalization``: Blinn–Phong's √((e_x+2)(e_y+2))/(2π) in place of Ashikhmin–
-  Shirley's √((e_x+1)(e_y+1))/(2π) (eq. (4)).
-- ``ignored-scale``: ``scratchTexture.scale`` taken as 1 (eq. (16)).
-- ``dropped-clamp``: the |Δ| ≤ 0.99 clamp of eq. (19) left out.
+  Shirley's √((e_x+1)(e_y+1))/(2π) (eq. (5)).
+- ``ignored-scale``: ``scratchTexture.scale`` taken as 1 (eq. (18)).
+- ``dropped-clamp``: the |Δ| ≤ 0.99 clamp of eq. (22) left out.
 
 The suite must fail at least one case for every mutant while the unmodified viewer passes all
 (conformance/tests/test_conform_run.py).
@@ -49,28 +49,28 @@ class Mutant:
 
 
 MUTANTS = (
-    Mutant("naive-normal-map", "naive normal mapping (spec eq. (30)) instead of the MDF deformation",
+    Mutant("naive-normal-map", "naive normal mapping (spec eq. (41)) instead of the MDF deformation",
            technique="normal-map"),
     Mutant("linear-for-smooth", "the linear warp where deformation smooth is asked",
            defines={"DEFORMATION_SMOOTH": "DEFORMATION_LINEAR"}),
-    Mutant("flipped-rotation", "the extension's rotation turned clockwise (sign of sin θ flipped, eq. (2))",
+    Mutant("flipped-rotation", "the extension's rotation turned clockwise (sign of sin θ flipped, eq. (3))",
            patches=(("material.glsl", "sin(u_ScratchedAniso_rotation)", "-sin(u_ScratchedAniso_rotation)"),)),
-    Mutant("flipped-texture-rotation", "Δ turned by +r instead of −r under KHR_texture_transform (eq. (18))",
+    Mutant("flipped-texture-rotation", "Δ turned by +r instead of −r under KHR_texture_transform (eq. (21))",
            patches=(("texels.glsl", "return unrotate2(delta, rotation) * scaleSign;",
                      "return rotate2(delta, rotation) * scaleSign;"),)),
     Mutant("ignored-bitangent-sign", "TANGENT.w ignored: B = cross(N, T) always (eq. (1))",
            patches=(("surface.frag", "float w = v_tangent.w < 0.0 ? -1.0 : 1.0;", "float w = 1.0;"),)),
-    Mutant("srgb-scratch-map", "the scratch map decoded as an sRGB texture (eq. (16) says linear)",
+    Mutant("srgb-scratch-map", "the scratch map decoded as an sRGB texture (eq. (18) says linear)",
            patches=(("material.glsl", "decodeTexel(texture(u_ScratchedAniso_scratchTexture, uv).rgb)",
                      "decodeTexel(pow(texture(u_ScratchedAniso_scratchTexture, uv).rgb, vec3(2.2)))"),)),
-    Mutant("missing-fresnel", "Fresnel dropped: F = F0 (eq. (9))",
+    Mutant("missing-fresnel", "Fresnel dropped: F = F0 (eq. (11))",
            patches=(("brdf.glsl", "return f0 + (1.0 - f0) * (m2 * m2 * m);", "return f0;"),)),
-    Mutant("wrong-as-normalization", "Blinn–Phong's √((e_x+2)(e_y+2))/(2π) instead of √((e_x+1)(e_y+1))/(2π) (eq. (4))",
+    Mutant("wrong-as-normalization", "Blinn–Phong's √((e_x+2)(e_y+2))/(2π) instead of √((e_x+1)(e_y+1))/(2π) (eq. (5))",
            patches=(("brdf.glsl", "sqrt((e.x + 1.0) * (e.y + 1.0)) * INV_TWO_PI",
                      "sqrt((e.x + 2.0) * (e.y + 2.0)) * INV_TWO_PI"),)),
-    Mutant("ignored-scale", "scratchTexture.scale ignored (taken as 1, eq. (16))",
+    Mutant("ignored-scale", "scratchTexture.scale ignored (taken as 1, eq. (18))",
            patches=(("material.glsl", "deltaFromNormal(n, u_ScratchedAniso_scratchScale)", "deltaFromNormal(n, 1.0)"),)),
-    Mutant("dropped-clamp", "the |Δ| ≤ 0.99 clamp of eq. (19) dropped",
+    Mutant("dropped-clamp", "the |Δ| ≤ 0.99 clamp of eq. (22) dropped",
            patches=(("material.glsl",
                      "return clampDelta(rotateDelta(delta, u_ScratchedAniso_scratchRotation, u_ScratchedAniso_scratchScaleSign));",
                      "return rotateDelta(delta, u_ScratchedAniso_scratchRotation, u_ScratchedAniso_scratchScaleSign);"),)),

@@ -3,7 +3,7 @@
 Units as the extension defines them: a directional light's intensity is illuminance (lux), a
 point or spot light's luminous intensity (candela); ``color`` multiplies either. What a light
 gives a surface point is the irradiance E on a plane facing the light, and the shading is
-L_o = f · E · NoL (spec eq. (15)).
+L_o = f · E · NoL (spec eq. (17)).
 
 - Point and spot lights fall off with the inverse square of the distance, times the window the
   extension recommends when ``range`` is given:

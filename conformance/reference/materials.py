@@ -4,15 +4,15 @@ From a :class:`burnish.scene.model.Material` and the hit points' TEXCOORD sets t
 computes, per point: base colour (factor × sRGB-decoded texture), metallic and roughness
 (factors × the linear metallicRoughness texture's B and G), occlusion (1 + strength (R − 1)),
 emissive (factor × sRGB texture; KHR_materials_emissive_strength is already folded in by the
-loader), the scratch perturbation Δ (spec eq. (16)–(19)) and the distribution's parameters:
+loader), the scratch perturbation Δ (spec eq. (18)–(22)) and the distribution's parameters:
 
 - EXT_materials_scratched_anisotropy with ashikhmin-shirley or ward: ``exponents`` or
   ``wardRoughness``, the extension's ``rotation``;
-- ggx (the extension's, or core glTF without it): α = roughness² (spec eq. (8)), with
+- ggx (the extension's, or core glTF without it): α = roughness² (spec eq. (9)), with
   KHR_materials_anisotropy's strength, rotation and texture when present
   (α_t = mix(α, 1, s²), α_b = α; the texture's RG is a direction in (T, B), turned by
   anisotropyRotation and not by a KHR_texture_transform, its B multiplies the strength;
-  :func:`burnish.conformance.model.lookup.khr_anisotropy`, spec eq. (37)).
+  :func:`burnish.conformance.model.lookup.khr_anisotropy`, spec eq. (10)).
 
 Ward and GGX widths are floored at the model's ``ALPHA_MIN`` (1e-4), as the model's
 :class:`~burnish.conformance.model.brdf.Material` does.
@@ -139,7 +139,7 @@ def material_inputs(prepared: PreparedMaterial, texcoords, count: int) -> Inputs
 
 
 def _ggx_parameters(prepared, roughness, texcoords, count):
-    """(α_t, α_b) and the rotation of GGX with optional KHR_materials_anisotropy; spec eq. (8)."""
+    """(α_t, α_b) and the rotation of GGX with optional KHR_materials_anisotropy; spec eq. (9)."""
     anisotropy = prepared.material.anisotropy
     if anisotropy is None:
         alpha = roughness * roughness

@@ -7,16 +7,16 @@ face of a double-sided material all three axes are negated (N, T and B; as the K
 Sample Viewer does): the surface seen from behind is the same micro-geometry, so its normals
 are the front's negated. The core normalTexture then tilts N (glTF 2.0 §3.9.3), T is made
 orthogonal to the new N and B recomputed. Under the conformant ``mdf`` technique the scratch
-map never tilts this frame; it enters only through D' (spec eq. (25)).
+map never tilts this frame; it enters only through D' (spec eq. (29)).
 
-Punctual lights: L_o = Σ f(l, v) · E · NoL (spec eq. (15)); no shadows.
+Punctual lights: L_o = Σ f(l, v) · E · NoL (spec eq. (17)); no shadows.
 
 Environment: L_o = ∫ f(l, v) L_env(l) NoL dω_l (times occlusion), estimated with multiple
 importance sampling (Veach 1997 §9.2, power heuristic β = 2) of up to three strategies, one
 direction each per Monte Carlo sample:
 
 - ``lobe``: the (deformed) microfacet distribution. h' from
-  :func:`~burnish.conformance.model.sampling.sample_deformed` (spec eq. (28)),
+  :func:`~burnish.conformance.model.sampling.sample_deformed` (spec eq. (36)),
   l = reflect(v, h') = 2 (v·h') h' − v, pdf_l = pdf_h / (4 v·h'). Under ``smooth`` the forward
   warp's samples do not have the density of the normative D(A(h)), which is fine: the
   integrand uses the normative D' and the pdf is the forward one (DESIGN §4). At other
@@ -52,7 +52,7 @@ POWER = 2.0
 
 
 def shading_frame(surface, front, normal_ts=None):
-    """World (T, B, N), each (n, 3), at hit points: the model's frame of spec §3.1, eq. (36).
+    """World (T, B, N), each (n, 3), at hit points: the model's frame of spec §3.1, eq. (2).
 
     surface : geometry.SurfaceSample; front : (n,) bool, the ray hit the front face;
     normal_ts : (n, 3) tangent-space normal of the core normalTexture, or None.
@@ -78,13 +78,13 @@ def _unit(v):
 
 
 def tilted_normal(delta):
-    """ñ = (Δx, Δy, √(1 − |Δ|²)) of the naive baseline (spec eq. (30)), (..., 3)."""
+    """ñ = (Δx, Δy, √(1 − |Δ|²)) of the naive baseline (spec eq. (41)), (..., 3)."""
     z = np.sqrt(np.clip(1.0 - np.sum(delta * delta, axis=-1), 0.0, 1.0))
     return np.concatenate((delta, z[..., None]), axis=-1)
 
 
 def shading_cosine(l, delta, technique):
-    """NoL of spec eq. (15): l.z, or l·ñ under the non-conformant ``normal-map`` technique."""
+    """NoL of spec eq. (17): l.z, or l·ñ under the non-conformant ``normal-map`` technique."""
     if technique == "normal-map":
         return np.sum(l * tilted_normal(delta), axis=-1)
     return l[..., 2]

@@ -2,7 +2,7 @@
 
 - Stored texel values are decoded per slot first: sRGB → linear for base colour and
   emissive (the exact IEC 61966-2-1 curve, alpha stays linear), c / (2^b − 1) for every other
-  slot, and spec eq. (16) (:func:`~burnish.conformance.model.texels.decode_texel`) for the
+  slot, and spec eq. (18) (:func:`~burnish.conformance.model.texels.decode_texel`) for the
   scratch map and the core normal map. Decoding comes before filtering, as a GPU does with
   sRGB and UNORM textures.
 - Bilinear filtering of level 0 only (:func:`burnish.conformance.model.lookup.bilinear`) (no mipmaps: conformance cases keep textures magnified or
@@ -11,10 +11,10 @@
 - Wrap modes REPEAT, CLAMP_TO_EDGE and MIRRORED_REPEAT apply to the integer texel indices of
   the 2 × 2 footprint, as OpenGL does (GL 4.6 §8.14.2).
 - KHR_texture_transform maps the UVs before the lookup: uv' = offset + R(−r) S uv
-  (:func:`burnish.conformance.model.lookup.transform_uv`, spec eq. (LOOKUP)).
+  (:func:`burnish.conformance.model.lookup.transform_uv`, spec eq. (20)).
 - MIRRORED_REPEAT only addresses texels: Δ is not mirrored in mirrored tiles (spec §3.4).
 
-The scratch map then goes through spec eq. (17)–(19): Δ_texel of the *filtered* decoded
+The scratch map then goes through spec eq. (19)–(22): Δ_texel of the *filtered* decoded
 vector, carried into (T, B) by the transform's rotation and scale signs, clamped to 0.99.
 """
 
@@ -48,7 +48,7 @@ def texel_values(image, decode):
 
     image : (H, W, C) uint8 or uint16, C in 1…4 (grey, grey + alpha, RGB, RGBA; grey fills RGB).
     decode : "srgb" (RGB through :func:`srgb_to_linear`), "linear" (c / (2^b − 1)) or "normal"
-        (spec eq. (16), n = 2c / (2^b − 1) − 1 on RGB; alpha c / (2^b − 1)).
+        (spec eq. (18), n = 2c / (2^b − 1) − 1 on RGB; alpha c / (2^b − 1)).
     Missing alpha is 1.
     """
     if decode not in DECODES:
@@ -119,11 +119,11 @@ class SlotSampler:
 
 
 def scratch_delta_at(sampler: SlotSampler, texcoords):
-    """Clamped Δ (..., 2) in (T, B) from a scratch-map slot; spec eq. (16)–(19).
+    """Clamped Δ (..., 2) in (T, B) from a scratch-map slot; spec eq. (18)–(22).
 
-    The decoded texels (eq. (16)) are filtered bilinearly, then Δ_texel = n_s.xy/|n_s|
-    (eq. (17), with normalTextureInfo.scale), the KHR_texture_transform rotation and scale
-    signs (eq. (18)) and the 0.99 clamp (eq. (19)).
+    The decoded texels (eq. (18)) are filtered bilinearly, then Δ_texel = n_s.xy/|n_s|
+    (eq. (19), with normalTextureInfo.scale), the KHR_texture_transform rotation and scale
+    signs (eq. (21)) and the 0.99 clamp (eq. (22)).
     """
     if sampler.decode != "normal":
         raise ValueError("a scratch map is decoded as a normal map (decode='normal'), never as colour")

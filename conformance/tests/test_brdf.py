@@ -1,4 +1,4 @@
-"""The full BRDF (spec eq. (9)–(15)): each distribution's published form, reciprocity,
+"""The full BRDF (spec eq. (11)–(17)): each distribution's published form, reciprocity,
 Fresnel limits, the diffuse part, the core metallic-roughness BRDF, the three
 techniques, and the hard cases (l = -v, below the horizon, grazing view)."""
 

@@ -67,7 +67,7 @@ def albedo_by_quadrature(model, v, delta, technique="mdf", radiance=None):
 
     l = reflect(v, h), dω_l = 4 (v·h) dω_h and dω_h = dA / h.z over the disk, so the integrand
     on the disk is f(l, v) L(l) NoL 4 (v·h) / h.z for v·h > 0. The quad's frame is the world's.
-    NoL is l·ñ under the naive ``normal-map`` technique (its tilted normal, spec eq. (30)).
+    NoL is l·ñ under the naive ``normal-map`` technique (its tilted normal, spec eq. (41)).
     """
     normal = np.array([delta[0], delta[1], math.sqrt(1.0 - delta @ delta)]) if technique == "normal-map" \
         else np.array([0.0, 0.0, 1.0])

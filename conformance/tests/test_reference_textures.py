@@ -151,7 +151,7 @@ def test_scratch_delta_of_a_constant_map_is_the_texel_pipeline(rng, rotation, sc
 
 
 def test_scratch_delta_rotation_turns_with_the_image_and_scale_sign_mirrors():
-    # Spec eq. (18) as the model has it: Δ = diag(sgn s) · R(−r) · Δ_texel (the content turns by −r in (T, B)).
+    # Spec eq. (21) as the model has it: Δ = diag(sgn s) · R(−r) · Δ_texel (the content turns by −r in (T, B)).
     code = _code([0.3, 0.0, 1.0])
     dx, dy = scratch_delta(code, 16)
     quarter = _scratch_sampler(code, transform=TextureTransform(rotation=np.pi / 2))

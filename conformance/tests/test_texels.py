@@ -1,4 +1,4 @@
-"""Scratch-map texel decoding (spec eq. (16)–(19)): values, invalid texels, the clamp,
+"""Scratch-map texel decoding (spec eq. (18)–(22)): values, invalid texels, the clamp,
 the texture-transform rotation and mirroring, broadcasting and non-finite input."""
 
 import math
@@ -72,9 +72,9 @@ def height_field_delta(rotation, scale, uv):
 @pytest.mark.parametrize("rotation", [0.0, 0.7, -2.1, math.pi / 2])
 @pytest.mark.parametrize("scale", [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-2.0, -0.5)])
 def test_texture_transform_matches_a_transformed_height_field(rotation, scale):
-    """Eq. (18) gives the direction of the slope of a height field seen through the transform.
+    """Eq. (21) gives the direction of the slope of a height field seen through the transform.
 
-    Only directions are compared (eq. (18) ignores scale magnitudes, which rescale
+    Only directions are compared (eq. (21) ignores scale magnitudes, which rescale
     slopes anisotropically); with |s_x| = |s_y| the directions agree exactly.
     """
     uv = np.array([0.37, 0.61])

@@ -9,7 +9,7 @@ geometry      UV sphere, plane, torus, lathe-revolved objects (kettle, bowl, kno
               analytic tangents where the parametrization gives them
 mikktspace    MikkTSpace tangents through glTF-Transform (a Node script in tools/node/)
 gltf_writer   a minimal, deterministic glTF 2.0 writer (.gltf + .bin, or .glb)
-materials     material objects with the extension and its core fallback (spec eq. (29))
+materials     material objects with the extension and its core fallback (spec eq. (39))
 environments  procedural equirectangular HDR environments (studio, outdoor, white) as EXR
 textures      scratch maps (burnish scratches) and hand-made maps (constant Δ, invalid texels)
 scenes_*      the samples: paper figures, feature matrices, hard cases, invalid assets

@@ -24,7 +24,7 @@ USD_TWINS = {
     "texture-tiling": "KHR_texture_transform tiling, a texCoord override (st1) and a mirroring scale",
     "khr-anisotropy-scratches": "GGX with KHR_materials_anisotropy (anisotropyStrength/Rotation inputs); "
                                 "the GLB's embedded image as the shared PNG",
-    "energy-furnace": "energyConserving false and true, deformation linear and smooth (eq. (26))",
+    "energy-furnace": "energyConserving false and true, deformation linear and smooth (eq. (30))",
     "hard-texture-scale": "KHR_texture_transform scale 0.001 and 1000",
     "hard-scratch-scale": "scratchScale 0.001, 1000 and −1",
     "hard-invalid-texels": "invalid texels, read through UsdUVTexture's scale and bias",

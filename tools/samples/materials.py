@@ -1,7 +1,7 @@
 """Material objects for the samples: the extension plus the core fallback the spec prescribes.
 
 Every material with ``EXT_materials_scratched_anisotropy`` also carries a core
-``pbrMetallicRoughness`` that renderers unaware of the extension use (spec eq. (29)):
+``pbrMetallicRoughness`` that renderers unaware of the extension use (spec eq. (39)):
 metallicFactor 1 for metals and
 
 - Ashikhmin–Shirley: α_i = √(2/(e_i + 2)) (Walter et al. 2007, Phong ↔ Beckmann),
@@ -30,7 +30,7 @@ DEFAULT_WARD = (0.2, 0.2)
 
 
 def alpha_from_exponent(e: float) -> float:
-    """Beckmann α of an Ashikhmin–Shirley (Phong) exponent: √(2/(e + 2)) (spec eq. (29))."""
+    """Beckmann α of an Ashikhmin–Shirley (Phong) exponent: √(2/(e + 2)) (spec eq. (39))."""
     return math.sqrt(2.0 / (e + 2.0))
 
 
@@ -40,7 +40,7 @@ def exponent_from_alpha(alpha: float) -> float:
 
 
 def fallback_roughness(extension: dict, core_roughness: float | None = None) -> float:
-    """roughnessFactor of the core fallback for an extension object (spec eq. (29))."""
+    """roughnessFactor of the core fallback for an extension object (spec eq. (39))."""
     from burnish.conformance.model.brdf import fallback_roughness as eq29
 
     return eq29(extension.get("distribution", "ashikhmin-shirley"), extension.get("exponents", DEFAULT_EXPONENTS),
@@ -68,8 +68,8 @@ def scratched(name: str, extension: dict, *, base_color=SILVER, metallic: float 
     Parameters
     ----------
     extension : the EXT_materials_scratched_anisotropy object as it is to be written.
-    roughness : the core roughness, required for ggx (α = roughness², eq. (8)); for the
-        other distributions it is always the fallback of eq. (29) and must be left out.
+    roughness : the core roughness, required for ggx (α = roughness², eq. (9)); for the
+        other distributions it is always the fallback of eq. (39) and must be left out.
     normal_texture : a core normalTexture (with deformation "none" the whole tangent frame
         tilts with it and the MDF does not deform).
     anisotropy : a KHR_materials_anisotropy object (GGX's strength and rotation; ignored by
@@ -77,7 +77,7 @@ def scratched(name: str, extension: dict, *, base_color=SILVER, metallic: float 
     """
     if extension.get("distribution") != "ggx":
         if roughness is not None:
-            raise ValueError(f"{name}: the fallback roughness of a non-ggx material is eq. (29)'s")
+            raise ValueError(f"{name}: the fallback roughness of a non-ggx material is eq. (39)'s")
     roughness = fallback_roughness(extension, roughness)
     material = {
         "name": name,

@@ -57,11 +57,11 @@ def rotation_test(gltf, assets: Assets) -> None:
     (b) uv and tangents slanted 30° CCW: lobe and scratches both turned 30°;
     (c) (b) + rotation −30°: the lobe is back along +X, the scratches stay slanted;
     (d) (b) + KHR_texture_transform rotation +30° on the scratch map: the scratches are back
-        (their content by KHR_texture_transform, their perturbation Δ with it, spec eq. (18)),
+        (their content by KHR_texture_transform, their perturbation Δ with it, spec eq. (21)),
         the lobe stays slanted;
     (e) both: identical to (a).
     A flipped sign shows: rotation → lobe at 60°; the texture rotation → scratches at 60°; the
-    rotation of Δ in eq. (18) → the perturbation at 60° to the grooves (the highlight no longer
+    rotation of Δ in eq. (21) → the perturbation at 60° to the grooves (the highlight no longer
     breaks across them).
     """
     tex = assets.texture("scratch-brushed")
@@ -108,14 +108,14 @@ def deformation_modes(gltf, assets: Assets) -> None:
 
 AS_EXPONENTS = (30.0, 300.0)
 # Half-maximum widths match when α_GGX = k · α_Beckmann: Beckmann falls to ½ at tan θ = α √(ln 2),
-# GGX at tan θ = α √(√2 − 1), so k = √(ln 2 / (√2 − 1)) ≈ 1.294. AS and Ward match through eq. (29).
+# GGX at tan θ = α √(√2 − 1), so k = √(ln 2 / (√2 − 1)) ≈ 1.294. AS and Ward match through eq. (39).
 GGX_WIDTH_FACTOR = math.sqrt(math.log(2.0) / (math.sqrt(2.0) - 1.0))
 
 
 def matched_ggx() -> tuple[float, float]:
-    """(roughnessFactor, anisotropyStrength) giving α_t, α_b = k·α_x, k·α_y of AS_EXPONENTS (eq. (8))."""
+    """(roughnessFactor, anisotropyStrength) giving α_t, α_b = k·α_x, k·α_y of AS_EXPONENTS (eq. (9))."""
     ax, ay = (GGX_WIDTH_FACTOR * m.alpha_from_exponent(e) for e in AS_EXPONENTS)
-    # eq. (8): α_b = α = roughness², α_t = mix(α, 1, s²)  ⇒  s² = (α_t − α)/(1 − α).
+    # eq. (9): α_b = α = roughness², α_t = mix(α, 1, s²)  ⇒  s² = (α_t − α)/(1 − α).
     roughness = math.sqrt(ay)
     strength = math.sqrt((ax - ay) / (1.0 - ay))
     return round(roughness, 6), round(strength, 6)
@@ -169,7 +169,7 @@ def energy_furnace(gltf, assets: Assets) -> None:
 
 def texture_tiling(gltf, assets: Assets) -> None:
     """(a) uv × 4 in the mesh, (b) KHR_texture_transform scale 4 (must match a), (c) plus offset
-    and a texCoord override to TEXCOORD_1, (d) scale (−4, 4): mirrored, so Δx flips (eq. (18))."""
+    and a texCoord override to TEXCOORD_1, (d) scale (−4, 4): mirrored, so Δx flips (eq. (21))."""
     tex = assets.texture("scratch-random")
     extension = m.ashikhmin_shirley(500.0, 40.0)
     plain = geometry.plane(1.0, 1.0, segments=2)
@@ -235,7 +235,7 @@ def mirrored_repeat(gltf, assets: Assets) -> None:
 
     MIRRORED_REPEAT only addresses texels (spec §3.4): the second tile shows the image mirrored,
     and Δ keeps the texels' decoded direction (it is not flipped there, unlike a negative
-    KHR_texture_transform scale, eq. (18)). A renderer that samples MIRRORED_REPEAT as REPEAT, or
+    KHR_texture_transform scale, eq. (21)). A renderer that samples MIRRORED_REPEAT as REPEAT, or
     that flips Δ in mirrored tiles, changes the right plate's second tiles.
     """
     extension = m.ashikhmin_shirley(500.0, 40.0)
@@ -279,7 +279,7 @@ SAMPLES = [
            "Five plates: (a) reference, (b) uv and tangents slanted 30°, (c) undone for the lobe by "
            "rotation = −30°, (d) undone for the scratches by KHR_texture_transform rotation 30°, "
            "(e) both: must equal (a). A flipped sign turns something by 60°.",
-           ("rotation", "KHR_texture_transform rotation", "spec eq. (2)", "spec eq. (18)"),
+           ("rotation", "KHR_texture_transform rotation", "spec eq. (3)", "spec eq. (21)"),
            rotation_test, textures=("scratch-brushed",), size=(560, 128)),
     Sample("deformation-modes-scale", "features",
            "deformation none / linear / smooth × scratch scale 0, 0.5, 1, 2",
@@ -291,12 +291,12 @@ SAMPLES = [
            "Ashikhmin–Shirley, Ward and GGX with matched highlight widths",
            "Columns AS e = (30, 300), Ward α = √(2/(e + 2)) = (0.25, 0.081), GGX from core roughness and "
            "KHR_materials_anisotropy strength, matched at half maximum; bottom row with the scratch map.",
-           ("ashikhmin-shirley", "ward", "ggx", "KHR_materials_anisotropy", "fallback eq. (29)"),
+           ("ashikhmin-shirley", "ward", "ggx", "KHR_materials_anisotropy", "fallback eq. (39)"),
            distributions, textures=("scratch-directional",), views=(View(), STUDIO), size=(288, 192)),
     Sample("energy-furnace", "features",
            "energyConserving off / on in the white furnace",
            "White metal (F0 = 1) lit only by the uniform white environment; columns: no scratches, linear and "
-           "smooth at |Δ| = 0.4 and 0.8; top row energyConserving false, bottom true (eq. (26)).",
+           "smooth at |Δ| = 0.4 and 0.8; top row energyConserving false, bottom true (eq. (30)).",
            ("energyConserving", "deformation linear", "deformation smooth", "constant Δ", "furnace"),
            energy_furnace, textures=("delta-040-000", "delta-080-000"),
            views=(View(environment="white", lights=False),), size=(320, 128)),
@@ -305,7 +305,7 @@ SAMPLES = [
            "(a) mesh uv × 4, (b) KHR_texture_transform scale 4 (must match a), (c) offset and a texCoord "
            "override to TEXCOORD_1, (d) scale (−4, 4): the mirrored map flips Δx.",
            ("KHR_texture_transform scale", "KHR_texture_transform offset", "KHR_texture_transform texCoord",
-            "TEXCOORD_1", "spec eq. (18) sign"), texture_tiling, textures=("scratch-random",),
+            "TEXCOORD_1", "spec eq. (21) sign"), texture_tiling, textures=("scratch-random",),
            size=(448, 128)),
     Sample("khr-anisotropy-scratches", "features",
            "a KHR_materials_anisotropy material gaining scratches with distribution ggx (GLB)",

@@ -30,7 +30,7 @@ EXTREME = ((0.0, 0.0), (0.0, 1e5), (1e5, 0.0), (1e5, 1e5))
 
 
 def exponents_extreme(gltf, assets: Assets) -> None:
-    """e = 0 (a uniform lobe) and 1e5 (a near mirror; pow(z, e) loses precision, eq. (5) does not)."""
+    """e = 0 (a uniform lobe) and 1e5 (a near mirror; pow(z, e) loses precision, eq. (6) does not)."""
     tex = assets.texture("scratch-directional")
     row, names = [], []
     for ex, ey in EXTREME:
@@ -43,13 +43,13 @@ def exponents_extreme(gltf, assets: Assets) -> None:
 
 
 CLAMP_TEXTURE = "delta-070-030"
-CLAMP_TARGETS = (0.98, 0.99, 0.999)     # |Δ| after scaling; 0.999 is clamped to 0.99 (eq. (19))
+CLAMP_TARGETS = (0.98, 0.99, 0.999)     # |Δ| after scaling; 0.999 is clamped to 0.99 (eq. (22))
 
 
 def clamp_scale(target: float) -> float:
     """The scratchTexture.scale that turns the (decoded) texel of CLAMP_TEXTURE into |Δ| = target.
 
-    With n the decoded texel and s the scale, |Δ| = s·|n.xy| / √(s²|n.xy|² + n.z²) (eqs. (16), (17)),
+    With n the decoded texel and s the scale, |Δ| = s·|n.xy| / √(s²|n.xy|² + n.z²) (eqs. (18), (19)),
     so s = n.z · |Δ| / (|n.xy| √(1 − |Δ|²)). Rounded to 6 significant digits.
     """
     n = decode(TEXTURES[CLAMP_TEXTURE].pixels()[0, 0])
@@ -99,7 +99,7 @@ def lights_behind(gltf, assets: Assets) -> None:
     """A one-sided scratched plate facing the camera with four lights behind or in its plane.
 
     The directional, point and spot lights behind it and the directional light in its plane all
-    give NoL ≤ 0, so f = 0 (eq. (15)) whatever the scratch map does: only the weak front light
+    give NoL ≤ 0, so f = 0 (eq. (17)) whatever the scratch map does: only the weak front light
     (left, low) may light the plate. A renderer that tilts the normal by the scratches leaks
     light through the plate.
     """
@@ -156,20 +156,20 @@ SAMPLES = [
     Sample("hard-exponents-extreme", "hard",
            "exponents 0 and 1e5",
            "e = (0, 0), (0, 1e5), (1e5, 0), (1e5, 1e5), and (1e5, 1e5) with scratches: a uniform lobe, "
-           "a line, a near mirror (the stable form, eq. (5), keeps float32 precision).",
-           ("exponents 0", "exponents 1e5", "spec eq. (5)"), exponents_extreme, textures=("scratch-directional",),
+           "a line, a near mirror (the stable form, eq. (6), keeps float32 precision).",
+           ("exponents 0", "exponents 1e5", "spec eq. (6)"), exponents_extreme, textures=("scratch-directional",),
            views=(View(), STUDIO), size=(360, 80)),
     Sample("hard-delta-near-clamp", "hard",
            "|Δ| ≈ 0.98, 0.99 and 0.999 (clamped to 0.99)",
            "A constant Δ at 30° scaled by scratchTexture.scale to |Δ| = 0.98, 0.99, 0.999; rows linear, "
            "smooth. The lobe sits near the horizon: a crescent at each silhouette.",
-           ("clamp eq. (19)", "deformation linear", "deformation smooth", "scratchTexture.scale"),
+           ("clamp eq. (22)", "deformation linear", "deformation smooth", "scratchTexture.scale"),
            delta_near_clamp, textures=(CLAMP_TEXTURE,), views=(View(), STUDIO), size=(288, 192)),
     Sample("hard-invalid-texels", "hard",
            "a scratch map with invalid (zero-length, black, below-horizon, too short) texels",
-           "Right plate: every other 16-texel cell holds invalid texels, which give Δ = 0 (eq. (17)), so "
+           "Right plate: every other 16-texel cell holds invalid texels, which give Δ = 0 (eq. (19)), so "
            "those cells must match the unscratched left plate. NEAREST sampling.",
-           ("invalid texels eq. (17)", "NEAREST sampler"), invalid_texels, textures=("invalid-texels",),
+           ("invalid texels eq. (19)", "NEAREST sampler"), invalid_texels, textures=("invalid-texels",),
            size=(320, 176)),
     Sample("hard-lights-behind", "hard",
            "lights behind and in the plane of the surface",
@@ -180,8 +180,8 @@ SAMPLES = [
     Sample("hard-scratch-scale", "hard",
            "scratchTexture.scale 1, 0.001, 1000 and −1",
            "Tiny scale: Δ ≈ 0 (like no scratches). Huge: |Δ| → 1 at every texel with any tilt, clamped to "
-           "0.99. −1: Δ flips (eq. (16)).",
-           ("scratchTexture.scale", "clamp eq. (19)"), scratch_scale, textures=("scratch-directional",),
+           "0.99. −1: Δ flips (eq. (18)).",
+           ("scratchTexture.scale", "clamp eq. (22)"), scratch_scale, textures=("scratch-directional",),
            size=(448, 128)),
     Sample("hard-texture-scale", "hard",
            "KHR_texture_transform scale 1, 0.001 and 1000",

@@ -7,7 +7,7 @@ normal mapping, and MDF deformation. The scenes hold three materials:
 - normal map: the same map as the core ``normalTexture`` with ``deformation: "none"``: the
   whole tangent frame tilts with the normal (what a glTF author gets from a normal map), so
   the lobe keeps its anisotropy on the bumps. This is *not* the paper's naive baseline
-  (eq. (2), spec eq. (30): the perturbed normal with φ of the unperturbed frame, which turns
+  (eq. (3), spec eq. (41): the perturbed normal with φ of the unperturbed frame, which turns
   the lobe isotropic on the bumps); that one is a renderer technique, not an asset:
   ``burnish render --technique normal-map`` on the MDF material;
 - MDF deformation: the map as ``scratchTexture``, ``deformation: "smooth"`` (normative).
@@ -114,7 +114,7 @@ def fig13(gltf, assets: Assets) -> None:
 
 
 def fig14(gltf, assets: Assets) -> None:
-    """The same kettles with Ward's distribution, α from eq. (29) for e = (800, 40)."""
+    """The same kettles with Ward's distribution, α from eq. (39) for e = (800, 40)."""
     alpha = (round(m.alpha_from_exponent(800.0), 4), round(m.alpha_from_exponent(40.0), 4))
     extension = m.ward(*alpha)
     _kettle_row(gltf, comparison(gltf, assets, extension, "scratch-directional"),

@@ -1,6 +1,6 @@
 """The samples' scratch maps: made by the scratch generator, or by hand for the hard cases.
 
-All are 16-bit linear PNG tangent-space normal maps (spec eq. (16); +X right, +Y up the image)
+All are 16-bit linear PNG tangent-space normal maps (spec eq. (18); +X right, +Y up the image)
 in ``samples/textures/``, each with a JSON sidecar saying how it was made. Generator maps carry
 the generator's ``params`` (so ``burnish scratches --from NAME.json -o NAME.png`` makes the
 same pixels, before any step listed under ``post``). Sizes are what the scenes need: 512² for
@@ -30,16 +30,16 @@ MID = 32768                 # decodes to +1.5e-5 per channel: a zero-length norm
 
 
 def encode(n: np.ndarray) -> np.ndarray:
-    """Normals (..., 3), any length, as 16-bit codes c = round((n + 1)/2 · 65535) (eq. (16) inverted)."""
+    """Normals (..., 3), any length, as 16-bit codes c = round((n + 1)/2 · 65535) (eq. (18) inverted)."""
     return np.rint((np.clip(n, -1.0, 1.0) + 1.0) * 0.5 * TOP).astype(np.uint16)
 
 
 def decode(codes: np.ndarray) -> np.ndarray:
-    """Spec eq. (16): n = 2c/65535 − 1 per channel, float64."""
+    """Spec eq. (18): n = 2c/65535 − 1 per channel, float64."""
     return 2.0 * np.asarray(codes, np.float64) / TOP - 1.0
 
 
-# Texels a conformant renderer must read as Δ = 0 (spec eq. (17): |n_s|² < 0.25 or n_s.z ≤ 0).
+# Texels a conformant renderer must read as Δ = 0 (spec eq. (19): |n_s|² < 0.25 or n_s.z ≤ 0).
 INVALID_TEXELS = {
     "zero-length": np.array([MID, MID, MID], np.uint16),      # n ≈ (1.5e-5, 1.5e-5, 1.5e-5)
     "black": np.array([0, 0, 0], np.uint16),                  # n = (−1, −1, −1): long enough, z < 0
@@ -103,7 +103,7 @@ def _domes(normal: np.ndarray) -> np.ndarray:
 
 
 def constant(magnitude: float, angle_degrees: float) -> np.ndarray:
-    """A map whose every texel decodes to Δ = magnitude · (cos a, sin a) (a unit normal, eq. (17))."""
+    """A map whose every texel decodes to Δ = magnitude · (cos a, sin a) (a unit normal, eq. (19))."""
     a = math.radians(angle_degrees)
     dx, dy = magnitude * math.cos(a), magnitude * math.sin(a)
     n = np.array([dx, dy, math.sqrt(max(0.0, 1.0 - dx * dx - dy * dy))])
@@ -114,7 +114,7 @@ def invalid_texels(size: int, cell: int, seed: int) -> np.ndarray:
     """Random scratches from the generator, with every other cell of a checkerboard made invalid.
 
     The invalid cells cycle through the kinds of :data:`INVALID_TEXELS`; a conformant renderer
-    treats them as Δ = 0 (spec eq. (17)), i.e. like the unscratched surface.
+    treats them as Δ = 0 (spec eq. (19)), i.e. like the unscratched surface.
     """
     params = scratches.preset("random", size=size, seed=seed, density=INVALID_MAP_DENSITY)
     normal = scratches.generate(params, bits=BITS).normal

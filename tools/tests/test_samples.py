@@ -296,7 +296,7 @@ def test_weld_keeps_first_appearance_order():
 
 
 def test_invalid_texel_codes_decode_to_invalid_normals():
-    """Each kind is rejected by spec eq. (17): |n|² < 0.25 or n.z ≤ 0."""
+    """Each kind is rejected by spec eq. (19): |n|² < 0.25 or n.z ≤ 0."""
     for kind, code in textures.INVALID_TEXELS.items():
         n = textures.decode(code)
         assert float(n @ n) < 0.25 or n[2] <= 0.0, kind

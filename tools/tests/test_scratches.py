@@ -2,7 +2,7 @@
 orientation statistics, depth and stretch response, determinism, and the command line.
 
 Maps are small (≤ 512²) so the whole file runs in a few seconds. Normals are decoded as a
-consumer does, spec eq. (16): n = 2c/(2^b − 1) − 1.
+consumer does, spec eq. (18): n = 2c/(2^b − 1) − 1.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ STEP8 = 2.0 / 255.0
 
 
 def decode(codes: np.ndarray) -> np.ndarray:
-    """Spec eq. (16): (..., 3) uint8/uint16 codes -> float64 normals."""
+    """Spec eq. (18): (..., 3) uint8/uint16 codes -> float64 normals."""
     top = float(np.iinfo(codes.dtype).max)
     return 2.0 * codes.astype(np.float64) / top - 1.0
 
@@ -75,8 +75,8 @@ def one_pit(size=64, angle=0.0, stretch=3.0, radius=6.0, depth=0.5, x=32.0, y=32
 def test_flat_map_decodes_to_the_unperturbed_normal(params, bits):
     """A flat map is the code nearest (0, 0, 1) in every texel: (2^(b−1), 2^(b−1), 2^b − 1).
 
-    (2^b − 1 is odd, so eq. (16) has no code for exactly 0; the two nearest decode to ±1/(2^b − 1)
-    and round-half-to-even picks 2^(b−1). Its Δ (spec eq. (17)) is below 1/(2^b − 1) · √2.)
+    (2^b − 1 is odd, so eq. (18) has no code for exactly 0; the two nearest decode to ±1/(2^b − 1)
+    and round-half-to-even picks 2^(b−1). Its Δ (spec eq. (19)) is below 1/(2^b − 1) · √2.)
     """
     codes = scratches.generate(params, bits=bits).normal
     half, top = 2 ** (bits - 1), 2 ** bits - 1

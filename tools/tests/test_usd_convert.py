@@ -119,7 +119,7 @@ def test_material_has_the_node_on_its_render_context_and_preview_surface_as_fall
     assert node.GetInput("rotation").Get() == pytest.approx(0.3, abs=1e-7)
     assert node.GetInput("scratchScale").Get() == pytest.approx(0.7)
     assert material.GetPrim().GetPath().AppendChild("ScratchedAnisotropy") == node.GetPath()
-    # Fallback roughness: spec eq. (29) for Ashikhmin–Shirley (1234.5, 17.25).
+    # Fallback roughness: spec eq. (39) for Ashikhmin–Shirley (1234.5, 17.25).
     ax, ay = math.sqrt(2 / 1236.5), math.sqrt(2 / 19.25)
     assert preview.GetInput("roughness").Get() == pytest.approx((ax * ay) ** 0.25, rel=1e-6)
     assert fallback_roughness("ashikhmin-shirley", (1234.5, 17.25), (0.2, 0.2), 0.3) == pytest.approx((ax * ay) ** 0.25)
@@ -268,7 +268,7 @@ def Material "M" {
     (extension,) = extension_objects(result)
     assert extension == {"exponents": [300, 0.3], "scratchTexture": {"index": "<texture>"}}
     (material,) = gltf.load(result).materials
-    # No inputs:roughness on the node: the core fallback is spec eq. (29) of the exponents.
+    # No inputs:roughness on the node: the core fallback is spec eq. (39) of the exponents.
     assert material.roughness == pytest.approx(fallback_roughness("ashikhmin-shirley", (300, 0.3), (0.2, 0.2), 1.0))
     assert not [d for d in validate_path(result) if d.severity == "error"]
 

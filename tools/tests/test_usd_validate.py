@@ -118,7 +118,7 @@ def test_scratch_map_must_be_raw_and_decoded_to_signed_values(quad_stage):
     edit(quad_stage, change)
     assert errors(quad_stage) == [
         f'quad.usda: <{texture}>.inputs:sourceColorSpace: "sRGB" decodes the scratch map as colour (allowed: "raw"; '
-        "spec eq. (16))",
+        "spec eq. (18))",
         f"quad.usda: <{texture}>.inputs:bias: (0, 0, 0, 0) does not decode the scratch map to [−1, 1] "
         "(allowed: (-1, -1, -1, 0))"]
 

@@ -1,4 +1,4 @@
-// KHR_materials_anisotropy for GGX: widths and direction, spec eq. (8) and (37). No uniforms;
+// KHR_materials_anisotropy for GGX: widths and direction, spec eq. (9) and (10). No uniforms;
 // the model's conformance/model/lookup.py khr_anisotropy.
 
 #include "math.glsl"
@@ -12,7 +12,7 @@ vec3 anisotropyTexel(vec3 texel)
     return vec3(dot(d, d) > 0.0 ? normalize(d) : vec2(1.0, 0.0), texel.b);
 }
 
-// (α_t, α_b, axis.x, axis.y) of eq. (8) and (37) before the width floor of §3.2, from α = r²,
+// (α_t, α_b, axis.x, axis.y) of eq. (9) and (10) before the width floor of §3.2, from α = r²,
 // anisotropyStrength, (cos, sin) of anisotropyRotation and anisotropyTexel() (or (1, 0, 1)).
 vec4 anisotropyParameters(float alpha, float strength, vec2 rotation, vec3 directionStrength)
 {

@@ -1,12 +1,12 @@
 // Microfacet terms D, F, V and the diffuse term of spec §3.3. No uniforms.
 // Vectors are in the shading tangent frame (T, B, N); disk points p are projected half vectors
-// (spec eq. (3)) in the anisotropy frame. Every D takes z2 = 1 − |p|² next to p, computed by the
+// (spec eq. (4)) in the anisotropy frame. Every D takes z2 = 1 − |p|² next to p, computed by the
 // caller without cancellation (h.z², or the unwarp's identity in deform.glsl), and returns 0 on
 // or past the rim (z2 ≤ 0). Only the D of the compiled distribution exists in a program.
 
 #include "math.glsl"
 
-// Dielectric F0 of glTF core (IOR 1.5); spec eq. (9).
+// Dielectric F0 of glTF core (IOR 1.5); spec eq. (11).
 const float F0_DIELECTRIC = 0.04;
 
 // Ward's exponent is ≤ −(1 − z2)/(α² z2) with α ≤ 1 (the extension's range): below this z2 the
@@ -14,10 +14,10 @@ const float F0_DIELECTRIC = 0.04;
 const float WARD_Z2_MIN = 1e-6;
 
 #if defined(DISTRIBUTION_ASHIKHMIN_SHIRLEY)
-// Ashikhmin & Shirley 2000 (paper eq. 1); spec eq. (4) in the stable form (5). e = (e_x, e_y).
+// Ashikhmin & Shirley 2000 (paper eq. 1); spec eq. (5) in the stable form (6). e = (e_x, e_y).
 float D_AshikhminShirley(vec2 p, float z2, vec2 e)
 {
-    if (!(z2 > 0.0)) return 0.0;  // on or past the horizon: D' = 0 (spec eq. (25))
+    if (!(z2 > 0.0)) return 0.0;  // on or past the horizon: D' = 0 (spec eq. (29))
     float x2 = p.x * p.x;
     float y2 = p.y * p.y;
     float norm = sqrt((e.x + 1.0) * (e.y + 1.0)) * INV_TWO_PI;
@@ -27,7 +27,7 @@ float D_AshikhminShirley(vec2 p, float z2, vec2 e)
 #endif
 
 #if defined(DISTRIBUTION_WARD)
-// Ward 1992, Beckmann-normalized (Walter 2005); spec eq. (6). alpha = (α_x, α_y).
+// Ward 1992, Beckmann-normalized (Walter 2005); spec eq. (7). alpha = (α_x, α_y).
 float D_Ward(vec2 p, float z2, vec2 alpha)
 {
     if (!(z2 > WARD_Z2_MIN)) return 0.0;  // exp() underflows long before; see WARD_Z2_MIN
@@ -37,7 +37,7 @@ float D_Ward(vec2 p, float z2, vec2 alpha)
 #endif
 
 #if defined(DISTRIBUTION_GGX)
-// Trowbridge–Reitz (Walter et al. 2007; KHR_materials_anisotropy); spec eq. (7). alpha = (α_t, α_b).
+// Trowbridge–Reitz (Walter et al. 2007; KHR_materials_anisotropy); spec eq. (8). alpha = (α_t, α_b).
 float D_GGX(vec2 p, float z2, vec2 alpha)
 {
     if (!(z2 > 0.0)) return 0.0;  // on or past the horizon
@@ -46,7 +46,7 @@ float D_GGX(vec2 p, float z2, vec2 alpha)
 }
 #endif
 
-// Schlick 1994; glTF core; spec eq. (9).
+// Schlick 1994; glTF core; spec eq. (11).
 vec3 F_Schlick(vec3 f0, float VoH)
 {
     float m = 1.0 - clamp(VoH, 0.0, 1.0);
@@ -55,7 +55,7 @@ vec3 F_Schlick(vec3 f0, float VoH)
 }
 
 #if defined(DISTRIBUTION_ASHIKHMIN_SHIRLEY)
-// Ashikhmin & Shirley 2000 eq. 4; spec eq. (11). VoH > 0 wherever the half-vector guard passed.
+// Ashikhmin & Shirley 2000 eq. 4; spec eq. (13). VoH > 0 wherever the half-vector guard passed.
 float V_AshikhminShirley(float NoL, float NoV, float VoH)
 {
     return 1.0 / (4.0 * VoH * max(NoL, NoV));
@@ -63,7 +63,7 @@ float V_AshikhminShirley(float NoL, float NoV, float VoH)
 #endif
 
 #if defined(DISTRIBUTION_WARD)
-// Ward 1992 eq. 5b rewritten with spec eq. (6); spec eq. (12).
+// Ward 1992 eq. 5b rewritten with spec eq. (7); spec eq. (14).
 float V_Ward(float NoL, float NoV, float NoH)
 {
     float NoH2 = NoH * NoH;
@@ -72,7 +72,7 @@ float V_Ward(float NoL, float NoV, float NoH)
 #endif
 
 #if defined(DISTRIBUTION_GGX)
-// Height-correlated anisotropic Smith (Heitz 2014; KHR_materials_anisotropy); spec eq. (13).
+// Height-correlated anisotropic Smith (Heitz 2014; KHR_materials_anisotropy); spec eq. (15).
 // l and v in the anisotropy frame.
 float V_GGX(vec3 l, vec3 v, vec2 alpha)
 {
@@ -82,7 +82,7 @@ float V_GGX(vec3 l, vec3 v, vec2 alpha)
 }
 #endif
 
-// The diffuse BRDF f_d of glTF 2.0 appendix B; spec eq. (14) (the model's f_diffuse).
+// The diffuse BRDF f_d of glTF 2.0 appendix B; spec eq. (16) (the model's f_diffuse).
 vec3 F_Diffuse(vec3 baseColor, float metallic, float VoH)
 {
     float m = 1.0 - clamp(VoH, 0.0, 1.0);

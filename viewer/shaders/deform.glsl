@@ -3,7 +3,7 @@
 // technique with a linear or smooth deformation (`none` needs none of it); each mode compiles
 // only its own functions, the Jacobian of the unwarp only with ENERGY_CONSERVING. No uniforms.
 
-// Disk points live in the (T, B) tangent frame; Δ is clamped to |Δ| ≤ 0.99 (spec eq. (19)).
+// Disk points live in the (T, B) tangent frame; Δ is clamped to |Δ| ≤ 0.99 (spec eq. (22)).
 
 #if !defined(DEFORMATION_LINEAR) && !defined(DEFORMATION_SMOOTH)
 #error "deform.glsl needs DEFORMATION_LINEAR or DEFORMATION_SMOOTH"
@@ -21,7 +21,7 @@ bool atConePoint(vec3 h, vec2 delta)
     return dot(w, w) <= CONE_RADIUS * CONE_RADIUS;
 }
 
-// The pieces of the ray ratio, spec eq. (22), with w = p' − Δ, c = h.z², k = 1 − |Δ|²,
+// The pieces of the ray ratio, spec eq. (26), with w = p' − Δ, c = h.z², k = 1 − |Δ|²,
 // a = Δ·w and q = √(a² + k|w|²): returns (a − q, q). a − q is formed without cancellation:
 // for a > 0 it is −k|w|²/(q + a) (q ≈ a there), otherwise both terms have the same sign.
 vec2 rayRatioTerms(vec2 w, vec2 delta, float k)
@@ -33,7 +33,7 @@ vec2 rayRatioTerms(vec2 w, vec2 delta, float k)
     return vec2(aMinusQ, q);
 }
 
-// t(p') = |R'p'|/|R'C'| = c / (k − Δ·w + q); spec eq. (22). The denominator is ≥ k > 0, so t is
+// t(p') = |R'p'|/|R'C'| = c / (k − Δ·w + q); spec eq. (26). The denominator is ≥ k > 0, so t is
 // finite everywhere: 1 at p' = C' (literal eq. 5 is 0/0 there), 0 on the rim.
 float rayRatio(vec3 h, vec2 delta)
 {
@@ -50,19 +50,19 @@ float unwarpedZ2(vec3 h, vec2 delta, float s)
 }
 
 #if defined(DEFORMATION_LINEAR)
-// Paper eq. 3; spec eq. (20). Forward warp, used by the environment sampler.
+// Paper eq. 3; spec eq. (23). Forward warp, used by the environment sampler.
 vec2 warpLinear(vec2 p, vec2 delta)
 {
     return p + (1.0 - length(p)) * delta;
 }
 
-// Exact inverse of the linear warp, p' − tΔ; paper eq. 5, spec eq. (23).
+// Exact inverse of the linear warp, p' − tΔ; paper eq. 5, spec eq. (27).
 vec2 unwarpLinear(vec3 h, vec2 delta)
 {
     return h.xy - rayRatio(h, delta) * delta;
 }
 
-// det DT = 1 − Δ·p̂; spec eq. (26), (28). p = 0 is a cone point: 1 there, the direction average.
+// det DT = 1 − Δ·p̂; spec eq. (30), (36). p = 0 is a cone point: 1 there, the direction average.
 float jacobianLinear(vec2 p, vec2 delta)
 {
     float r = length(p);
@@ -71,19 +71,19 @@ float jacobianLinear(vec2 p, vec2 delta)
 #endif
 
 #if defined(DEFORMATION_SMOOTH)
-// Paper eq. 4; spec eq. (21). Forward warp, used by the environment sampler (|p| ≤ 1).
+// Paper eq. 4; spec eq. (24). Forward warp, used by the environment sampler (|p| ≤ 1).
 vec2 warpSmooth(vec2 p, vec2 delta)
 {
     return p + sqrt(max(1.0 - length(p), 0.0)) * delta;
 }
 
-// The normative smooth unwarp A(p') = p' − √t Δ; paper eq. 5, spec eq. (24).
+// The normative smooth unwarp A(p') = p' − √t Δ; paper eq. 5, spec eq. (28).
 vec2 unwarpSmooth(vec3 h, vec2 delta)
 {
     return h.xy - sqrt(max(rayRatio(h, delta), 0.0)) * delta;
 }
 
-// det DT of the smooth warp, 1 − Δ·p̂ / (2√(1 − |p|)); spec eq. (28). Negative in the fold band.
+// det DT of the smooth warp, 1 − Δ·p̂ / (2√(1 − |p|)); spec eq. (36). Negative in the fold band.
 float jacobianSmooth(vec2 p, vec2 delta)
 {
     float r = length(p);
@@ -92,7 +92,7 @@ float jacobianSmooth(vec2 p, vec2 delta)
 }
 #endif
 
-// U(p') of spec eq. (25) for the compiled mode, as (p, z2) with z2 = 1 − |p|².
+// U(p') of spec eq. (29) for the compiled mode, as (p, z2) with z2 = 1 − |p|².
 vec3 unwarp(vec3 h, vec2 delta)
 {
 #if defined(DEFORMATION_LINEAR)
@@ -105,7 +105,7 @@ vec3 unwarp(vec3 h, vec2 delta)
 
 #if defined(ENERGY_CONSERVING)
 #if defined(DEFORMATION_SMOOTH)
-// det DA(p') = 1 − Δ·∇√t of the normative unwarp; spec eq. (26). With m = k − (a − q):
+// det DA(p') = 1 − Δ·∇√t of the normative unwarp; spec eq. (30). With m = k − (a − q):
 // ∇m = ((a − q)Δ + k w)/q, ∇t = (−2p' m − c ∇m)/m², ∇√t = ∇t/(2√t). Within CONE_RADIUS of
 // p' = C' (q = 0) the cone point takes ∇q = 0 (∇m = −Δ), spec §3.5. Grows like 1/√c at the rim.
 float jacobianUnwarpSmooth(vec3 h, vec2 delta)
@@ -123,7 +123,7 @@ float jacobianUnwarpSmooth(vec3 h, vec2 delta)
 }
 #endif
 
-// The energy-conserving factor of spec eq. (26) at h, given p = U(p'):
+// The energy-conserving factor of spec eq. (30) at h, given p = U(p'):
 // linear 1/J_lin(p), smooth |det DA(p')|.
 float energyFactor(vec3 h, vec2 delta, vec2 p)
 {

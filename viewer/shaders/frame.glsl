@@ -1,4 +1,4 @@
-// The shading frame of spec §3.1: vertex frame, back faces, core normal map (eq. (1), (36)) and the
+// The shading frame of spec §3.1: vertex frame, back faces, core normal map (eq. (1), (2)) and the
 // degenerate-tangent guard. No uniforms; the model's conformance/model/frame.py.
 
 // Spec §3.1, degenerate tangents: T0 − (T0·N)N is degenerate when its squared length is at most
@@ -30,7 +30,7 @@ mat3 vertexFrame(vec3 normal, vec4 tangent, bool front)
     return mat3(t, cross(n, t) * w, n);
 }
 
-// The core normal map applied first, spec eq. (36): N = normalize(n_c in the vertex frame), T made
+// The core normal map applied first, spec eq. (2): N = normalize(n_c in the vertex frame), T made
 // orthogonal to it, B rebuilt with the same sign. nc: decoded texel with the core scale on x, y.
 mat3 normalMappedFrame(mat3 frame, vec3 nc)
 {

@@ -1,9 +1,9 @@
-// The material's BRDF at one shading point, f = f_d + F·D'·V (spec eq. (10)–(15)), for the
+// The material's BRDF at one shading point, f = f_d + F·D'·V (spec eq. (12)–(17)), for the
 // compiled distribution and technique. No uniforms: material.glsl (or a test pass) fills
 // SurfaceParams. l, v, h are in the shading tangent frame (T, B, N).
 //
-// Techniques: `mdf` (default, the spec: Δ enters only through D', spec eq. (25)),
-// TECHNIQUE_NORMAL_MAP (the paper's naive baseline, spec eq. (30): the normal tilts to
+// Techniques: `mdf` (default, the spec: Δ enters only through D', spec eq. (29)),
+// TECHNIQUE_NORMAL_MAP (the paper's naive baseline, spec eq. (41): the normal tilts to
 // ñ = (Δx, Δy, √(1 − |Δ|²)) and φ stays that of the untilted frame) and TECHNIQUE_NONE
 // (Δ = 0; compiled as deformation `none`).
 
@@ -24,8 +24,8 @@ struct SurfaceParams {
     vec3 baseColor;
     float metallic;
     vec2 alpha;          // (e_x, e_y) Ashikhmin–Shirley, (α_x, α_y) Ward, (α_t, α_b) GGX
-    vec2 anisotropy;     // (cos θ, sin θ) of the anisotropy rotation (spec eq. (2))
-    vec2 delta;          // clamped scratch perturbation Δ in (T, B) (spec eq. (16)–(19))
+    vec2 anisotropy;     // (cos θ, sin θ) of the anisotropy rotation (spec eq. (3))
+    vec2 delta;          // clamped scratch perturbation Δ in (T, B) (spec eq. (18)–(22))
 #if defined(TECHNIQUE_NORMAL_MAP)
     mat3 tilt;           // columns T̃, B̃, ñ of the naive baseline's tilted frame (tiltedFrame)
 #endif
@@ -44,7 +44,7 @@ float D_Distribution(vec2 pa, float z2, vec2 alpha)
 }
 
 #if defined(TECHNIQUE_NORMAL_MAP)
-// Orthonormal frame (T̃, B̃, ñ) of spec eq. (30): ñ = (Δx, Δy, √(1 − |Δ|²)), T̃ = Gram–Schmidt of
+// Orthonormal frame (T̃, B̃, ñ) of spec eq. (41): ñ = (Δx, Δy, √(1 − |Δ|²)), T̃ = Gram–Schmidt of
 // the x axis against ñ (|Δ| ≤ 0.99 keeps it nonzero), B̃ = ñ × T̃. The model's _tilted_frame.
 mat3 tiltedFrame(vec2 delta)
 {
@@ -53,7 +53,7 @@ mat3 tiltedFrame(vec2 delta)
     return mat3(t, cross(n, t), n);
 }
 
-// Naive normal mapping, paper eq. 2; spec eq. (30) (the model's d_tilted): D at
+// Naive normal mapping, paper eq. 2; spec eq. (41) (the model's d_tilted): D at
 // p̃ = sin θ̃ · (h.xy/|h.xy|) in the anisotropy frame, with cos θ̃ = h·ñ. sin θ̃ = |h × ñ| keeps
 // the digits that √(1 − cos²θ̃) loses in narrow lobes.
 float D_NormalMapped(vec3 h, SurfaceParams s)
@@ -71,7 +71,7 @@ float D_NormalMapped(vec3 h, SurfaceParams s)
 }
 #endif
 
-// D'(h) of the compiled technique: D(R(−θ) U(p')) (× the energy factor); spec eq. (25)–(26).
+// D'(h) of the compiled technique: D(R(−θ) U(p')) (× the energy factor); spec eq. (29)–(30).
 float D_Deformed(vec3 h, SurfaceParams s)
 {
     if (!(h.z > 0.0)) return 0.0;
@@ -112,7 +112,7 @@ float incidentCosine(vec3 l, SurfaceParams s)
 #endif
 }
 
-// V of the compiled distribution; spec eq. (11)–(13). For the naive baseline the cosines are
+// V of the compiled distribution; spec eq. (13)–(15). For the naive baseline the cosines are
 // those of the tilted frame.
 float V_Distribution(vec3 l, vec3 v, vec3 h, SurfaceParams s)
 {
@@ -132,20 +132,20 @@ float V_Distribution(vec3 l, vec3 v, vec3 h, SurfaceParams s)
 #endif
 }
 
-// F0 = mix(0.04, baseColor, metallic); spec eq. (9).
+// F0 = mix(0.04, baseColor, metallic); spec eq. (11).
 vec3 specularF0(SurfaceParams s)
 {
     return mix(vec3(F0_DIELECTRIC), s.baseColor, s.metallic);
 }
 
-// F·D'·V for a unit half vector h of l and v (caller checked NoL > 0, NoV > 0); spec eq. (10).
+// F·D'·V for a unit half vector h of l and v (caller checked NoL > 0, NoV > 0); spec eq. (12).
 vec3 BRDF_specular(vec3 l, vec3 v, vec3 h, SurfaceParams s)
 {
     float VoH = dot(v, h);
     return F_Schlick(specularF0(s), VoH) * (D_Deformed(h, s) * V_Distribution(l, v, h, s));
 }
 
-// f(l, v) = f_d + f_s; spec eq. (15): 0 when NoL ≤ 0, NoV ≤ 0 or |l + v|² ≤ 1e-12.
+// f(l, v) = f_d + f_s; spec eq. (17): 0 when NoL ≤ 0, NoV ≤ 0 or |l + v|² ≤ 1e-12.
 vec3 BRDF(vec3 l, vec3 v, SurfaceParams s)
 {
     vec3 sum = l + v;

@@ -10,8 +10,8 @@
 #include "frame.glsl"
 #include "anisotropy.glsl"
 
-// Spec §3.2: Ward and GGX widths below α_min are raised to it before eq. (6), (7), (13), (32), (33):
-// roughness 0 makes eq. (7) a delta function, and below ~1e-19 α_x α_y underflows (∞·0).
+// Spec §3.2: Ward and GGX widths below α_min are raised to it before eq. (7), (8), (15), (34), (35):
+// roughness 0 makes eq. (8) a delta function, and below ~1e-19 α_x α_y underflows (∞·0).
 const float ALPHA_MIN = 1e-4;
 
 uniform vec4 u_Material_baseColorFactor;
@@ -62,7 +62,7 @@ uniform vec2 u_ScratchedAniso_exponents;
 uniform vec2 u_ScratchedAniso_wardRoughness;
 #endif
 #if defined(MATERIAL_SCRATCHED_ANISOTROPY) && !defined(DISTRIBUTION_GGX)
-uniform float u_ScratchedAniso_rotation;         // radians CCW from T (spec eq. (2))
+uniform float u_ScratchedAniso_rotation;         // radians CCW from T (spec eq. (3))
 #endif
 #if defined(HAS_SCRATCH_MAP)
 uniform sampler2D u_ScratchedAniso_scratchTexture;   // UNORM 8 or 16 bit, linear
@@ -103,7 +103,7 @@ vec3 materialNormal(vec2 uv0, vec2 uv1)
 #endif
 
 #if defined(HAS_SCRATCH_MAP)
-// The clamped perturbation Δ in (T, B) of spec eq. (16)–(19) at this fragment.
+// The clamped perturbation Δ in (T, B) of spec eq. (18)–(22) at this fragment.
 vec2 scratchDelta(vec2 uv0, vec2 uv1)
 {
     vec2 uv = slotUV(uv0, uv1, u_ScratchedAniso_scratchTexCoord, u_ScratchedAniso_scratchUVTransform);
@@ -140,7 +140,7 @@ MaterialInputs materialInputs(vec2 uv0, vec2 uv1)
 #elif defined(MATERIAL_SCRATCHED_ANISOTROPY) && defined(DISTRIBUTION_WARD)
     m.surface.alpha = max(u_ScratchedAniso_wardRoughness, vec2(ALPHA_MIN));
 #else
-    // GGX (core glTF or the extension with distribution "ggx"): α = roughness²; spec eq. (8).
+    // GGX (core glTF or the extension with distribution "ggx"): α = roughness²; spec eq. (9).
     float r = clamp(roughness, 0.0, 1.0);
     m.surface.alpha = vec2(r * r);
 #endif
@@ -148,7 +148,7 @@ MaterialInputs materialInputs(vec2 uv0, vec2 uv1)
 #if defined(MATERIAL_SCRATCHED_ANISOTROPY) && !defined(DISTRIBUTION_GGX)
     m.surface.anisotropy = vec2(cos(u_ScratchedAniso_rotation), sin(u_ScratchedAniso_rotation));
 #elif defined(MATERIAL_ANISOTROPY)
-    // KHR_materials_anisotropy: direction and strength; α_t = mix(α, 1, s²), α_b = α; spec eq. (8), (37).
+    // KHR_materials_anisotropy: direction and strength; α_t = mix(α, 1, s²), α_b = α; spec eq. (9), (10).
     vec3 directionStrength = vec3(1.0, 0.0, 1.0);
 #if defined(HAS_ANISOTROPY_MAP)
     directionStrength = anisotropyTexel(sampleSlot(u_Anisotropy_texture,

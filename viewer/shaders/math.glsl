@@ -5,7 +5,7 @@ const float TWO_PI = 6.28318530717959;
 const float INV_PI = 0.318309886183791;
 const float INV_TWO_PI = 0.159154943091895;
 
-// Half-vector guard of spec eq. (15) and DESIGN §5: below this |l + v|² the half vector is
+// Half-vector guard of spec eq. (17) and DESIGN §5: below this |l + v|² the half vector is
 // undefined (l = −v) and the BRDF is 0.
 const float HALF_VECTOR_MIN2 = 1e-12;
 
@@ -37,8 +37,8 @@ float log1pAccurate(float x)
     return log(1.0 + x);
 }
 
-// L(s) = log1p(−s)/s with L(0) = −1; spec eq. (5). s = ρ² ∈ [0, 1]; z2 = 1 − s is passed in
-// because callers know it without cancellation (h.z², spec eq. (22)), which matters near the rim.
+// L(s) = log1p(−s)/s with L(0) = −1; spec eq. (6). s = ρ² ∈ [0, 1]; z2 = 1 − s is passed in
+// because callers know it without cancellation (h.z², spec eq. (26)), which matters near the rim.
 // The series branch folds the division: log1p(−s)/s = −2 atanhSeriesRatio(y²)/(2 − s),
 // y = s/(2 − s), so the pole s = 0 needs no special case.
 float log1pRatio(float s, float z2)
@@ -61,13 +61,13 @@ float expm1Accurate(float x)
     return exp(x) - 1.0;
 }
 
-// R(θ) p with cs = (cos θ, sin θ): counter-clockwise rotation of spec eq. (2).
+// R(θ) p with cs = (cos θ, sin θ): counter-clockwise rotation of spec eq. (3).
 vec2 rotate2(vec2 p, vec2 cs)
 {
     return vec2(cs.x * p.x - cs.y * p.y, cs.y * p.x + cs.x * p.y);
 }
 
-// R(−θ) p: tangent frame → anisotropy frame (spec eq. (3)).
+// R(−θ) p: tangent frame → anisotropy frame (spec eq. (4)).
 vec2 unrotate2(vec2 p, vec2 cs)
 {
     return vec2(cs.x * p.x + cs.y * p.y, -cs.y * p.x + cs.x * p.y);

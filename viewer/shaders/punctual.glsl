@@ -49,7 +49,7 @@ vec3 lightIrradiance(int i, vec3 position, out vec3 l)
     return u_Light_color[i] * attenuation;
 }
 
-// Σ over lights of f(l, v) E NoL; spec eq. (15). v in the tangent frame, tbn: tangent → world.
+// Σ over lights of f(l, v) E NoL; spec eq. (17). v in the tangent frame, tbn: tangent → world.
 vec3 punctualRadiance(vec3 position, vec3 v, SurfaceParams s, mat3 tbn)
 {
     vec3 sum = vec3(0.0);

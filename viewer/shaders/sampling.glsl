@@ -1,12 +1,12 @@
 // Half-vector samplers with their pdfs per solid angle, undeformed and deformed; spec §3.7 and
-// eq. (28). Each returns vec4(h, pdf); h is a unit half vector in the frame named below and
+// eq. (36). Each returns vec4(h, pdf); h is a unit half vector in the frame named below and
 // pdf = 0 marks a lost sample. Only the sampler of the compiled distribution exists. No uniforms.
 
 #include "math.glsl"
 #include "lobe.glsl"
 
 #if defined(DISTRIBUTION_ASHIKHMIN_SHIRLEY)
-// Ashikhmin & Shirley 2000 §3; spec eq. (31). h in the anisotropy frame, density D_AS per solid
+// Ashikhmin & Shirley 2000 §3; spec eq. (33). h in the anisotropy frame, density D_AS per solid
 // angle (the published sampler draws D, not D·(h·n); DESIGN §4). (cos φ, sin φ) ∝
 // (√(e_y+1) cos 2πu₁, √(e_x+1) sin 2πu₁) is their quadrant-wise tan φ without atan2;
 // cos θ = (1 − u₂)^(1/(ε+1)) = exp(g), g = log1p(−u₂)/(ε+1), and sin²θ = −expm1(2g).
@@ -49,7 +49,7 @@ vec4 liftSlope(vec2 cs, float tan2Theta)
 #endif
 
 #if defined(DISTRIBUTION_WARD)
-// Walter 2005 (Ward sampling); spec eq. (32): tan²θ = −log(1 − u₂)/(cos²φ/α_x² + sin²φ/α_y²).
+// Walter 2005 (Ward sampling); spec eq. (34): tan²θ = −log(1 − u₂)/(cos²φ/α_x² + sin²φ/α_y²).
 // h in the anisotropy frame, density D_Ward·cos θ.
 vec4 sampleWard(vec2 u, vec2 alpha)
 {
@@ -60,7 +60,7 @@ vec4 sampleWard(vec2 u, vec2 alpha)
 #endif
 
 #if defined(DISTRIBUTION_GGX)
-// Walter et al. 2007 eq. 35–36; spec eq. (33): tan²θ = u₂/((1 − u₂)(cos²φ/α_t² + sin²φ/α_b²)).
+// Walter et al. 2007 eq. 35–36; spec eq. (35): tan²θ = u₂/((1 − u₂)(cos²φ/α_t² + sin²φ/α_b²)).
 // h in the anisotropy frame, density D_GGX·cos θ.
 vec4 sampleGGX(vec2 u, vec2 alpha)
 {
@@ -86,7 +86,7 @@ vec4 sampleDistribution(vec2 u, SurfaceParams s)
 
 // A half vector of the compiled technique's lobe in the tangent frame, with its pdf.
 // mdf with a deformation: draw p from D, push it through the forward warp, and apply spec
-// eq. (28), pdf(h') = pdf(h) z(p') / (z(p) |J_T(p)|); samples pushed past the rim are lost.
+// eq. (36), pdf(h') = pdf(h) z(p') / (z(p) |J_T(p)|); samples pushed past the rim are lost.
 // (For `smooth` these samples have the forward warp's density, not that of the normative
 // D(A(h)): the estimator stays unbiased wherever the pdf is nonzero; DESIGN §4.)
 // Naive baseline: D's sampler in the tilted frame.

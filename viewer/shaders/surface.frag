@@ -21,7 +21,7 @@ uniform vec4 u_Camera_eye;
 
 out vec4 o_color;
 
-// World (T, B, N) after the core normal map (spec §3.1, eq. (1), (36); frame.glsl). The scratch
+// World (T, B, N) after the core normal map (spec §3.1, eq. (1), (2); frame.glsl). The scratch
 // map never tilts this frame under `mdf`.
 mat3 shadingFrame(vec2 uv0, vec2 uv1)
 {

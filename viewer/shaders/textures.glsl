@@ -1,6 +1,6 @@
 // Texture addressing shared by every slot: KHR_texture_transform and MIRRORED_REPEAT. No uniforms.
 
-// The UV of a texture slot: TEXCOORD_set through its KHR_texture_transform matrix (spec eq. (LOOKUP)).
+// The UV of a texture slot: TEXCOORD_set through its KHR_texture_transform matrix (spec eq. (20)).
 vec2 slotUV(vec2 uv0, vec2 uv1, int set, mat3 transform)
 {
     return (transform * vec3(set == 0 ? uv0 : uv1, 1.0)).xy;

@@ -4,7 +4,7 @@ A quad in the plane z = 0 (N = +Z, tangent at TANGENT_ANGLE in the plane, bitang
 fills the view of a tilted perspective camera, so every pixel sees a different half vector; one
 directional light travels toward the mirror direction of the central view ray. The scratch map is
 a constant 16-bit texel behind a KHR_texture_transform rotation and a mirrored scale, so spec
-eq. (16)–(19) all act. :func:`pixel_geometry` gives l, v and the world position at every pixel
+eq. (18)–(22) all act. :func:`pixel_geometry` gives l, v and the world position at every pixel
 centre; :func:`reference_radiance` evaluates burnish.conformance.model.brdf there.
 """
 
@@ -35,7 +35,7 @@ YFOV = 0.9
 SCRATCH_TEXEL = (41000, 27000, 61000)   # 16-bit: Δ_texel ≈ (0.27, −0.19)
 SCRATCH_SCALE = 1.7
 UV_ROTATION = 0.7                         # KHR_texture_transform.rotation
-UV_SCALE = (-2.0, 3.0)                    # the negative x mirrors Δ.x (spec eq. (18))
+UV_SCALE = (-2.0, 3.0)                    # the negative x mirrors Δ.x (spec eq. (21))
 
 EXPONENTS = (30.0, 300.0)
 WARD_ROUGHNESS = (0.12, 0.35)

@@ -96,7 +96,7 @@ def cube(size: float = 2.0) -> MeshData:
 
 
 def constant_normal_map(delta: tuple[float, float], size: int = 4, bits: int = 16) -> np.ndarray:
-    """A ``size``² RGB normal map whose every texel decodes (spec eq. (16)–(17)) to the perturbation ``delta``.
+    """A ``size``² RGB normal map whose every texel decodes (spec eq. (18)–(19)) to the perturbation ``delta``.
 
     n = (Δx, Δy, √(1 − |Δ|²)), stored as c = round((n + 1)/2 · (2^bits − 1)); uint16 or uint8.
     """

@@ -58,7 +58,7 @@ CASES = [(d, m) for d in ("ashikhmin-shirley", "ward", "ggx") for m in ("none", 
 
 @pytest.mark.parametrize("distribution, deformation", CASES, ids=[f"{d}-{m}" for d, m in CASES])
 def test_ibl_furnace_matches_hemisphere_integral(ctx, monkeypatch, distribution, deformation):
-    """Under a white environment the specular IBL is ∫ f cos: the sampler's pdf (spec eq. (28)
+    """Under a white environment the specular IBL is ∫ f cos: the sampler's pdf (spec eq. (36)
     for the deformed modes) must weight the samples right, or the estimate is biased."""
     monkeypatch.setattr(quad, "EXPONENTS", (20.0, 80.0))          # lobes the CPU integral resolves
     monkeypatch.setattr(quad, "WARD_ROUGHNESS", (0.2, 0.35))

@@ -34,7 +34,7 @@ def test_shading_matches_model(ctx, distribution, deformation, ec):
 @pytest.mark.parametrize("distribution", ["ashikhmin-shirley", "ward", "ggx"])
 @pytest.mark.parametrize("technique", ["normal-map", "none"])
 def test_shading_matches_model_comparison_techniques(ctx, distribution, technique):
-    """The paper's naive baseline (spec eq. (30)) and `none` match the model's techniques too."""
+    """The paper's naive baseline (spec eq. (41)) and `none` match the model's techniques too."""
     got = render(ctx, ext_material(distribution, "smooth", False, constant_scratch()), technique)
     want = reference_radiance(model_material(distribution, "smooth", False), expected_delta(), technique)
     # The baseline takes φ from the untilted frame, undefined at its pole: within |h.xy| < 0.01 a
@@ -230,12 +230,12 @@ def _tilt_texels(rng, size=8, max_tilt=0.6):
 @pytest.mark.parametrize("rotation, scale, turn", [
     (np.pi / 2, (1.0, 1.0), "clockwise"), (0.0, (-1.0, 1.0), "mirror"), (np.pi / 2, (1.0, -1.0), "both")])
 def test_texture_transform_turns_lookup_and_delta_together(ctx, rotation, scale, turn):
-    """KHR_texture_transform on the scratch map (spec eq. (18)) equals the same map turned in the
+    """KHR_texture_transform on the scratch map (spec eq. (21)) equals the same map turned in the
     image, with its normals turned alike, and no transform: the lookup uv' = R(−r) S uv shows the
     image turned clockwise by r (a mirror for a negative scale), and Δ turns with it."""
     texels = _tilt_texels(np.random.default_rng(7))
     x, y, z = (texels[..., k].astype(np.int64) for k in range(3))
-    neg = lambda c: 65535 - c  # noqa: E731 - exact: n(65535 − c) = −n(c) in spec eq. (16)
+    neg = lambda c: 65535 - c  # noqa: E731 - exact: n(65535 − c) = −n(c) in spec eq. (18)
     if turn == "clockwise":      # displayed J[r, c] = I[W−1−c, r]; (x, y) → R(−90°)(x, y) = (y, −x)
         grid = lambda a: np.rot90(a, -1)  # noqa: E731
         x, y = grid(y), neg(grid(x))

@@ -106,7 +106,7 @@ def check(got, want, allowed, label, rows):
 
 
 def test_vectors_texels(ctx, programs, vectors):
-    """Stored texel (through a real RGB8 / RGB16 UNORM texture) → Δ; spec eq. (16)–(19)."""
+    """Stored texel (through a real RGB8 / RGB16 UNORM texture) → Δ; spec eq. (18)–(22)."""
     import moderngl
 
     cases = vectors["texels"]
@@ -134,7 +134,7 @@ def test_vectors_texels(ctx, programs, vectors):
 
 @pytest.mark.parametrize("mode", ["none", "linear", "smooth"])
 def test_vectors_warps(ctx, programs, vectors, mode):
-    """Unwarped point U(p') and energy factor; spec eq. (22)–(26)."""
+    """Unwarped point U(p') and energy factor; spec eq. (26)–(30)."""
     cases = [c for c in vectors["warps"] if c["mode"] == mode]
     n = len(cases)
     rows = np.zeros((2, n, 4), np.float32)
@@ -172,7 +172,7 @@ def _half(l, v):
 
 @pytest.mark.parametrize("distribution", ["ashikhmin-shirley", "ward", "ggx"])
 def test_vectors_brdf(ctx, programs, vectors, distribution):
-    """D' and f for every material × deformation × energy flag of the vectors; spec eq. (10)–(15), (25)–(26)."""
+    """D' and f for every material × deformation × energy flag of the vectors; spec eq. (12)–(17), (29)–(30)."""
     cases = vectors["brdf"]
     for key, indices in _brdf_groups(cases).items():
         if key[0] != distribution:

@@ -3,7 +3,7 @@
 Frames (frame.glsl), GGX parameters (anisotropy.glsl), the KHR_texture_transform matrix the
 renderer hands its shaders, bilinear filtering and the three wrap modes of the textures the
 renderer uploads (textures.glsl sampleSlot, renderer.texture_payload), the scratch and anisotropy
-lookups end to end, and the eq. (17) / (19) threshold probes (texels.glsl). The pass is the one of
+lookups end to end, and the eq. (19) / (22) threshold probes (texels.glsl). The pass is the one of
 test_vectors.py (tests/shaders/vectors.frag). Bounds, per output value q:
 
 - float32 arithmetic: RTOL · |q| + Σ_i |q(x + EPS e_i) − q(x − EPS e_i)| / 2 over the inputs, as in
@@ -90,7 +90,7 @@ def _matrix_rows(transforms):
 
 
 def test_vectors_thresholds(ctx, programs, vectors):
-    """Eq. (17) validity (|n_s|² ≥ 0.25, n_s.z > 0) and the eq. (19) clamp, 1e-3 either side."""
+    """Eq. (19) validity (|n_s|² ≥ 0.25, n_s.z > 0) and the eq. (22) clamp, 1e-3 either side."""
     cases = vectors["thresholds"]
     rows = np.zeros((1, len(cases), 4), np.float32)
     rows[0, :, :3] = [c["n"] for c in cases]
@@ -101,7 +101,7 @@ def test_vectors_thresholds(ctx, programs, vectors):
 
 
 def test_vectors_frames(ctx, programs, vectors):
-    """(T, B, N): eq. (1), back faces, TANGENT.w, eq. (36) with 8/16-bit core maps, degenerate tangents."""
+    """(T, B, N): eq. (1), back faces, TANGENT.w, eq. (2) with 8/16-bit core maps, degenerate tangents."""
     cases = vectors["frames"]
     n = len(cases)
     rows = np.zeros((4, n, 4), np.float32)
@@ -136,7 +136,7 @@ def test_vectors_frames(ctx, programs, vectors):
 
 
 def test_vectors_ggx_parameters(ctx, programs, vectors):
-    """Eq. (8) and (37): roughness and KHR_materials_anisotropy (strength, rotation, texel) → α_t, α_b, axis."""
+    """Eq. (9) and (10): roughness and KHR_materials_anisotropy (strength, rotation, texel) → α_t, α_b, axis."""
     cases = vectors["ggxParameters"]
     n = len(cases)
     rows = np.zeros((2, n, 4), np.float32)
@@ -163,7 +163,7 @@ def test_vectors_ggx_parameters(ctx, programs, vectors):
 
 
 def test_vectors_uv_transforms(ctx, programs, vectors):
-    """Eq. (LOOKUP) through the matrix the renderer builds: KHR_texture_transform's example included."""
+    """Eq. (20) through the matrix the renderer builds: KHR_texture_transform's example included."""
     cases = vectors["uvTransforms"]
     rows = np.zeros((5, len(cases), 4), np.float32)
     rows[0, :, :2] = [c["uv"] for c in cases]
@@ -238,7 +238,7 @@ def _lookup_rows(cases):
 
 
 def test_vectors_scratch_lookups(ctx, programs, vectors):
-    """The scratch map's whole lookup: transform, wrap (MIRRORED_REPEAT does not flip Δ), filter, eq. (16)–(19)."""
+    """The scratch map's whole lookup: transform, wrap (MIRRORED_REPEAT does not flip Δ), filter, eq. (18)–(22)."""
     cases = vectors["scratchLookups"]
     for (name, wrap_s, wrap_t), indices in _groups(cases).items():
         image = vectors["images"][name]
@@ -268,7 +268,7 @@ def test_vectors_scratch_lookups(ctx, programs, vectors):
         uv = np.array([c["uv"] for c in sel], np.float32).astype(np.float64)
         looked_up = np.array([transform_uv(uv[k], *_transform_args(c["transform"])) for k, c in enumerate(sel)])
         # Filtering latitude of §6.5 on the decoded vector (2 × the value's), carried through the
-        # normalization of eq. (17), whose gain is at most 1/|n_s| ≤ 2.
+        # normalization of eq. (19), whose gain is at most 1/|n_s| ≤ 2.
         spread = 2.0 * _footprint_range(values, looked_up, wrap_s, wrap_t)[:, :3].max(axis=1)
         filtering = 2.0 * np.abs(np.array([c["scale"] for c in sel])) * (FILTER_WEIGHT_TOLERANCE * spread
                                                                           + 2 * FILTER_ATOL)
