@@ -368,3 +368,32 @@ def Material "Steel" {
     assert material.scratched.rotation == 0.5
     assert material.scratched.scratch.texcoord == 1
     assert material.scratched.scratch.texture.image.dtype == np.uint16
+
+
+def test_usd_loader_refuses_a_mesh_without_tangents_bound_to_the_extension(tmp_path):
+    """Spec §3.1 "Assets that fail validation": the stage is refused, as the same glTF without TANGENT is.
+
+    Before issue 12 the USD loader rendered such a mesh with tangents derived from st (a
+    warning), which §3.1 forbids, while the glTF loader refused the asset.
+    """
+    path = stage_file(tmp_path, """
+def Material "Steel" {
+    token outputs:scratchedAnisotropy:surface.connect = </Steel/Scratched.outputs:surface>
+    def Shader "Scratched" {
+        uniform token info:id = "EXT_materials_scratched_anisotropy"
+        token inputs:distribution = "ashikhmin-shirley"
+        token outputs:surface
+    }
+}
+def Mesh "Plate" (prepend apiSchemas = ["MaterialBindingAPI"]) {
+    int[] faceVertexCounts = [3]
+    int[] faceVertexIndices = [0, 1, 2]
+    point3f[] points = [(0,0,0), (1,0,0), (0,1,0)]
+    normal3f[] normals = [(0,0,1), (0,0,1), (0,0,1)] (interpolation = "vertex")
+    texCoord2f[] primvars:st = [(0,0), (1,0), (0,1)] (interpolation = "vertex")
+    rel material:binding = </Steel>
+}
+""")
+    with pytest.raises(SceneError, match=r"scene\.usda: </Plate>\.primvars:tangents: missing \(the material "
+                                         r"</Steel> uses EXT_materials_scratched_anisotropy"):
+        usd.load(path)
