@@ -8,7 +8,7 @@ seeds, so regenerating gives the same file. The file format (format 2) is docume
 Sections (format 1):
 
 - ``texels``: stored texel → Δ (spec eq. (18)–(22)).
-- ``warps``: h, Δ, mode → unwarped disk point p and the energy factor (eq. (26)–(30)).
+- ``warps``: h, Δ, mode → unwarped disk point p and the energy factor (eq. (26)–(31)).
 - ``brdf``: a material, Δ, l, v (tangent frame) → D' and f (eq. (12)–(17)).
 
 Added in format 2:

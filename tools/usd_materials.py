@@ -7,7 +7,7 @@ One material becomes (paths relative to the Material prim):
                            ``scratchedAnisotropy`` (only when the material uses the extension)
 ``PreviewSurface``         UsdPreviewSurface on the universal ``outputs:surface``: the glTF base
                            colour, metallic, normal, occlusion, emissive and opacity; roughness
-                           from spec eq. (39) for ashikhmin-shirley and ward
+                           from spec eq. (40) for ashikhmin-shirley and ward
 ``<Slot>Texture``          one UsdUVTexture per glTF texture slot (``BaseColorTexture``,
                            ``MetallicRoughnessTexture``, ``NormalTexture``, ``OcclusionTexture``,
                            ``EmissiveTexture``, ``ScratchTexture``), with the glTF factor folded
@@ -31,7 +31,9 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 
-from burnish.tools.usd_conventions import (JSON_KEY, fallback_roughness, get_exact, khr_to_transform2d, set_exact,
+from burnish.scene.limits import reduce_angle
+from burnish.tools.usd_conventions import (JSON_KEY, fallback_roughness, get_exact, kept_json, khr_to_transform2d,
+                                           set_exact,
                                            shortest_float32, st_name, texcoord_of, transform2d_to_khr)
 from burnish.tools.usd_registry import NODE_ID, RENDER_CONTEXT
 from burnish.tools.validate import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM
@@ -138,7 +140,7 @@ class _Network:
         shader = UsdShade.Shader.Define(self.stage, self.path.AppendChild(f"{slot}Transform"))
         shader.SetShaderId(TRANSFORM_2D)
         translation, degrees, scale = khr_to_transform2d(transform.get("offset", (0.0, 0.0)),
-                                                         transform.get("rotation", 0.0),
+                                                         reduce_angle(transform.get("rotation", 0.0)),
                                                          transform.get("scale", (1.0, 1.0)))
         shader.CreateInput("in", T.Float2).ConnectToSource(source)
         shader.CreateInput("translation", T.Float2).Set(Gf.Vec2f(*translation))
@@ -289,8 +291,10 @@ def write_material(stage, path, material: dict, *, image_asset, document: dict, 
             attribute.Set(value)
         elif isinstance(value, list):
             set_exact(attribute, Gf.Vec2f(*value), value)
+        elif key == "rotation":   # float32 input: the same angle in [−π, π] (2^64 rad does not fit)
+            set_exact(attribute, reduce_angle(value), value)
         else:
-            set_exact(attribute, value, value)
+            set_exact(attribute, float(value), value)
     for unknown in sorted(set(scratched) - KNOWN_EXTENSION_PROPERTIES):
         warn(f"{EXTENSION} property {unknown!r} is not a node input and is not converted")
     info = scratched.get("scratchTexture")
@@ -412,7 +416,8 @@ class NetworkReader:
                           "(allowed: repeat, clamp, mirror)")
             setattr(source, f"wrap_{axis.lower()}", WRAP_FROM_USD.get(token, 10497))
         prim = shader.GetPrim()
-        kept = json.loads(prim.GetCustomDataByKey(JSON_KEY)) if prim.HasCustomDataKey(JSON_KEY) else {}
+        kept = kept_json(prim.GetCustomDataByKey(JSON_KEY), f"<{prim.GetPath()}>") \
+            if prim.HasCustomDataKey(JSON_KEY) else {}
         source.filters = {key: kept[key] for key in ("magFilter", "minFilter") if key in kept}
         info: dict = {"index": self.table.add(source)}
         texcoord, transform = self.st_source(shader, slot)
@@ -463,7 +468,7 @@ class NetworkReader:
         scale = value("scale", (1.0, 1.0))
         prim = shader.GetPrim()
         if prim.HasCustomDataKey(JSON_KEY):
-            kept = json.loads(prim.GetCustomDataByKey(JSON_KEY))
+            kept = kept_json(prim.GetCustomDataByKey(JSON_KEY), f"<{prim.GetPath()}>")
             mapped = khr_to_transform2d(kept.get("offset", (0.0, 0.0)), kept.get("rotation", 0.0),
                                         kept.get("scale", (1.0, 1.0)))
             stored = np.array([*translation, degrees, *scale], np.float32)
@@ -521,7 +526,7 @@ class NetworkReader:
             extension = extensions[EXTENSION]
             distribution = extension.get("distribution", "ashikhmin-shirley")
             if "roughnessFactor" not in pbr and "metallicRoughnessTexture" not in pbr and distribution != "ggx":
-                # A node without inputs:roughness (written by hand): the glTF fallback of spec eq. (39).
+                # A node without inputs:roughness (written by hand): the glTF fallback of spec eq. (40).
                 pbr["roughnessFactor"] = fallback_roughness(distribution, extension.get("exponents", (100.0, 100.0)),
                                                             extension.get("wardRoughness", (0.2, 0.2)), 1.0)
                 result["pbrMetallicRoughness"] = pbr
@@ -531,11 +536,11 @@ class NetworkReader:
                 if use.value is not None:
                     anisotropy[name] = use.value
             if kept_anisotropy is not None:
-                anisotropy = {**json.loads(kept_anisotropy), **anisotropy}
+                anisotropy = {**kept_json(kept_anisotropy, f"<{self.where}>"), **anisotropy}
             if anisotropy:
                 extensions[KHR_MATERIALS_ANISOTROPY] = anisotropy
         elif kept_anisotropy is not None:
-            extensions[KHR_MATERIALS_ANISOTROPY] = json.loads(kept_anisotropy)
+            extensions[KHR_MATERIALS_ANISOTROPY] = kept_json(kept_anisotropy, f"<{self.where}>")
         if "emissiveStrength" in result:
             extensions[KHR_MATERIALS_EMISSIVE_STRENGTH] = {"emissiveStrength": result.pop("emissiveStrength")}
         if extensions:

@@ -35,41 +35,52 @@ def sniff(head: bytes) -> str | None:
     return None
 
 
-def decode_bytes(data: bytes) -> np.ndarray:
+def decode_bytes(data: bytes, budget=None) -> np.ndarray:
     """Decode an embedded PNG or JPEG; see :func:`decode_file`."""
     kind = _check_kind(data[:len(PNG_SIGNATURE)])
     with tempfile.TemporaryDirectory(prefix="burnish-image-") as folder:
         path = Path(folder) / f"embedded{SUFFIXES[kind]}"
         path.write_bytes(data)
-        return _decode(path, kind)
+        return _decode(path, kind, budget)
 
 
-def decode_file(path: Path) -> np.ndarray:
+def decode_file(path: Path, budget=None) -> np.ndarray:
     """Decode a PNG or JPEG file to ``(H, W, C)`` uint8 or uint16, row 0 the top, C in 1…4.
 
     Raises
     ------
     ImageError
         Not a PNG or JPEG (by its signature, whatever the file is called), larger than
-        :data:`MAX_IMAGE_SIZE`, or undecodable (truncated, corrupt).
+        :data:`MAX_IMAGE_SIZE`, undecodable (truncated, corrupt), or its pixels do not fit ``budget``.
+
+    ``path`` must have passed :func:`burnish.scene.confine.check_file`. ``budget`` (a
+    :class:`~burnish.scene.confine.Budget`) is charged with the decoded size, read from the
+    header, before the pixels are decoded; a file larger than what is left of it is refused unread.
     """
     try:
         with open(path, "rb") as stream:
             head = stream.read(len(PNG_SIGNATURE))
+            size = os.fstat(stream.fileno()).st_size
     except OSError as error:
         raise ImageError(f"cannot read {path}: {error.strerror or error}") from None
-    return _decode(path, _check_kind(head))
+    if budget is not None and size > budget.left:
+        raise ImageError(f"is a {size}-byte file, more than the asset's remaining budget of {budget.left} bytes")
+    return _decode(path, _check_kind(head), budget)
 
 
 def _check_kind(head: bytes) -> str:
     kind = sniff(head)
+    for name, signature in (("PNG", PNG_SIGNATURE), ("JPEG", JPEG_SIGNATURE)):
+        if kind is None and head and signature.startswith(head):   # the start of a signature, then nothing
+            raise ImageError(f"is a truncated or corrupt {name} image: it ends after {len(head)} bytes, "
+                             f"inside the {len(signature)}-byte {name} signature")
     if kind is None:
         raise ImageError(f"is not a PNG or JPEG image (first bytes {head[:4].hex(' ')}; "
                          "allowed: image/png, image/jpeg)")
     return kind
 
 
-def _decode(path: Path, kind: str) -> np.ndarray:
+def _decode(path: Path, kind: str, budget=None) -> np.ndarray:
     import OpenImageIO as oiio
 
     config = oiio.ImageSpec()
@@ -77,7 +88,7 @@ def _decode(path: Path, kind: str) -> np.ndarray:
     config.attribute("oiio:UnassociatedAlpha", 1)
     image = oiio.ImageInput.open(os.fspath(path), config)
     if image is None:
-        raise ImageError(f"cannot decode the {kind.upper()} image: {first_line(oiio.geterror())}")
+        raise ImageError(f"is a truncated or corrupt {kind.upper()} image ({first_line(oiio.geterror())})")
     try:
         spec = image.spec()
         if max(spec.width, spec.height) > MAX_IMAGE_SIZE or min(spec.width, spec.height) < 1:
@@ -86,9 +97,17 @@ def _decode(path: Path, kind: str) -> np.ndarray:
         if not 1 <= spec.nchannels <= 4:
             raise ImageError(f"has {spec.nchannels} channels (allowed: 1 … 4)")
         dtype = "uint16" if spec.format.basetype == oiio.UINT16 else "uint8"
+        if budget is not None:
+            from .confine import BudgetError
+
+            try:
+                budget.charge(spec.width * spec.height * spec.nchannels * (2 if dtype == "uint16" else 1),
+                              f"the {spec.width} × {spec.height} image")
+            except BudgetError as error:
+                raise ImageError(f"does not fit: {error}") from None
         pixels = image.read_image(0, 0, 0, spec.nchannels, dtype)
         if pixels is None or image.has_error:
-            raise ImageError(f"cannot decode the {kind.upper()} image: {first_line(image.geterror())}")
+            raise ImageError(f"is a truncated or corrupt {kind.upper()} image ({first_line(image.geterror())})")
     finally:
         image.close()
         oiio.geterror()  # clear what libpng/libjpeg left behind, so it is not printed at exit

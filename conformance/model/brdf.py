@@ -74,7 +74,7 @@ class Material:
 
 
 def fallback_roughness(distribution, exponents=(100.0, 100.0), ward_roughness=(0.2, 0.2), core_roughness=None):
-    """roughnessFactor of the core pbrMetallicRoughness fallback an exporter writes; spec eq. (39).
+    """roughnessFactor of the core pbrMetallicRoughness fallback an exporter writes; spec eq. (40).
 
     Ashikhmin–Shirley: α_i = sqrt(2/(e_i + 2)) (Walter et al. 2007, Phong ↔ Beckmann); Ward: α_i as
     given; roughness = (α_x α_y)^{1/4} (glTF's α = roughness², the geometric mean of the two
@@ -146,7 +146,7 @@ def _to_anisotropy_frame(vec, rotation):
 
 
 def _tilted_frame(delta):
-    """Orthonormal frame (T̃, B̃, ñ) of the naive baseline: ñ = (Δx, Δy, sqrt(1 - |Δ|²)), spec eq. (41)."""
+    """Orthonormal frame (T̃, B̃, ñ) of the naive baseline: ñ = (Δx, Δy, sqrt(1 - |Δ|²)), spec eq. (42)."""
     dx, dy = delta[..., 0], delta[..., 1]
     n = np.stack((dx, dy, np.sqrt(np.clip(1.0 - dx * dx - dy * dy, 0.0, 1.0))), axis=-1)
     t = np.zeros_like(n)
@@ -169,7 +169,7 @@ def brdf(l, v, material, delta=(0.0, 0.0), technique="mdf"):
     delta : (..., 2) float64
         Clamped scratch perturbation Δ in the tangent frame (spec eq. (22)).
     technique : {"mdf", "normal-map", "none"}
-        "mdf" is the spec; "normal-map" is the paper's naive baseline (eq. (41)),
+        "mdf" is the spec; "normal-map" is the paper's naive baseline (eq. (42)),
         "none" ignores the scratch map. Only "mdf" is conformant.
 
     Returns

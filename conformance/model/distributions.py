@@ -70,7 +70,7 @@ def d_ashikhmin_shirley(p, ex, ey):
 
 
 #: Smallest Ward or GGX width α (spec §3.2, "Smallest widths"): widths below it are raised to
-#: it before eq. (7), (8), (15) and the samplers (34), (35) are evaluated. Below ~1e-19 the
+#: it before eq. (7), (8), (15) and the samplers (35), (36) are evaluated. Below ~1e-19 the
 #: product α_x α_y underflows float32 and D becomes ∞ · 0; GGX at roughness 0 is a delta
 #: function. 1e-4 is far narrower than any texel-resolved highlight.
 ALPHA_MIN = 1e-4
@@ -143,7 +143,7 @@ def d_ggx(p, at, ab):
 
 @quiet
 def d_tilted(h, n_tilted, d):
-    """Naive normal mapping (paper eq. 2; spec eq. (41)): D with h·n replaced by h·ñ.
+    """Naive normal mapping (paper eq. 2; spec eq. (42)): D with h·n replaced by h·ñ.
 
     The azimuth φ stays that of h in the unperturbed frame; only the polar angle is
     measured from the tilted normal ñ. Comparison technique only, not conformant.

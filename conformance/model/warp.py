@@ -18,7 +18,7 @@ from ._common import as_real, dot2, norm2, quiet, rotate2
 
 MODES = ("none", "linear", "smooth")
 #: Deformation variants for accuracy studies only: "smooth-exact" is D(T_smooth⁻¹(h))
-#: with the Newton inverse of spec eq. (32).
+#: with the Newton inverse of spec eq. (33).
 NONNORMATIVE_MODES = ("smooth-exact",)
 
 #: Cone-point radius of the energy factor (spec §3.5, "Cone points"): where |p' − Δ| ≤ this,
@@ -137,7 +137,7 @@ def unwarp_smooth(h, delta):
 
 @quiet
 def unwarp_smooth_exact(h, delta, steps=12):
-    """Exact inverse of the smooth warp by safeguarded Newton; spec eq. (32), non-normative.
+    """Exact inverse of the smooth warp by safeguarded Newton; spec eq. (33), non-normative.
 
     Solves f(s) = s² + |p' - sΔ| - 1 = 0 for s = sqrt(1 - |p|) and returns
     p = p' - sΔ. f is convex with f(0) = |p'| - 1 < 0 and f(1) = |p' - Δ| ≥ 0, so the
@@ -183,7 +183,7 @@ def unwarp_smooth_exact(h, delta, steps=12):
 
 @quiet
 def jacobian_linear(p, delta):
-    """det DT of the linear warp at p: J = 1 - Δ·p̂; spec eq. (30) and (36).
+    """det DT of the linear warp at p: J = 1 - Δ·p̂; spec eq. (31) and (37).
 
     J is direction-dependent at p = 0 (a cone point); the value returned there is 1,
     the mean over directions. Returns (...) float64.
@@ -195,7 +195,7 @@ def jacobian_linear(p, delta):
 
 @quiet
 def jacobian_smooth(p, delta):
-    """det DT of the smooth warp at p: J = 1 - Δ·p̂ / (2 sqrt(1 - |p|)); spec eq. (36).
+    """det DT of the smooth warp at p: J = 1 - Δ·p̂ / (2 sqrt(1 - |p|)); spec eq. (37).
 
     Negative in the fold band 1 - |p| < (Δ·p̂)²/4; -inf on the rim unless Δ·p̂ = 0.
     Returns (...) float64.
@@ -207,7 +207,7 @@ def jacobian_smooth(p, delta):
 
 @quiet
 def jacobian_unwarp_smooth(h, delta):
-    """det DA(p') of the normative smooth unwarp, 1 - Δ·∇sqrt(t); spec eq. (30).
+    """det DA(p') of the normative smooth unwarp, 1 - Δ·∇sqrt(t); spec eq. (31).
 
     With m = k - Δ·w + q, q = sqrt((Δ·w)² + k|w|²) and c = 1 - |p'|²:
     ∇t = (-2p' m - c ∇m) / m², ∇m = -Δ + ((Δ·w) Δ + k w) / q, ∇sqrt(t) = ∇t / (2 sqrt(t)).
@@ -251,7 +251,7 @@ def unwarp(h, delta, mode):
 
 @quiet
 def energy_factor(h, delta, mode):
-    """The energy-conserving factor of spec eq. (30) at h (1 for mode "none").
+    """The energy-conserving factor of spec eq. (31) at h (1 for mode "none").
 
     linear: 1 / J_lin(T⁻¹(p')); smooth: |det DA(p')|; smooth-exact (non-normative):
     1 / |J_smooth(T_smooth⁻¹(p'))|. Returns (...) float64.

@@ -16,7 +16,7 @@ importance sampling (Veach 1997 §9.2, power heuristic β = 2) of up to three st
 direction each per Monte Carlo sample:
 
 - ``lobe``: the (deformed) microfacet distribution. h' from
-  :func:`~burnish.conformance.model.sampling.sample_deformed` (spec eq. (36)),
+  :func:`~burnish.conformance.model.sampling.sample_deformed` (spec eq. (37)),
   l = reflect(v, h') = 2 (v·h') h' − v, pdf_l = pdf_h / (4 v·h'). Under ``smooth`` the forward
   warp's samples do not have the density of the normative D(A(h)), which is fine: the
   integrand uses the normative D' and the pdf is the forward one (DESIGN §4). At other
@@ -78,7 +78,7 @@ def _unit(v):
 
 
 def tilted_normal(delta):
-    """ñ = (Δx, Δy, √(1 − |Δ|²)) of the naive baseline (spec eq. (41)), (..., 3)."""
+    """ñ = (Δx, Δy, √(1 − |Δ|²)) of the naive baseline (spec eq. (42)), (..., 3)."""
     z = np.sqrt(np.clip(1.0 - np.sum(delta * delta, axis=-1), 0.0, 1.0))
     return np.concatenate((delta, z[..., None]), axis=-1)
 

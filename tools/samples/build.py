@@ -8,6 +8,7 @@ bytes; :func:`check` rebuilds into a temporary folder and compares file by file.
 
 from __future__ import annotations
 
+import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,7 +16,7 @@ from pathlib import Path
 from burnish.errors import UsageError
 from burnish.tools.png import write_atomic
 
-from . import environments, readme, scene_kit, scenes_invalid, textures, usd_twins
+from . import compare, environments, readme, scene_kit, scenes_invalid, textures, usd_twins
 from .catalog import InvalidSample, Sample, all_invalid, all_samples
 from .gltf_writer import GltfBuilder, dumps
 
@@ -100,9 +101,27 @@ def build(folder: Path = SAMPLES_DIR, only: list[str] | None = None, *, progress
           prune: bool = True) -> list[str]:
     """Write the samples into ``folder``; returns the relative paths written.
 
+    All or nothing: every file is made in a temporary folder beside ``folder`` and moved into
+    ``folder`` (one rename each) only once all were made, so a failure leaves ``folder`` as it was.
     A full build (no ``only``) also removes files under ``folder`` that it did not write
     (everything there is generated) when ``prune``.
     """
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=f".{folder.name}-build-", dir=folder.parent) as tmp:
+        made = Path(tmp)
+        written = _build_into(made, only, progress=progress)
+        for relative in written:
+            target = folder / relative
+            target.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(made / relative, target)
+    if plan(only).full and prune:
+        for stale in sorted(set(_files(folder)) - set(written)):
+            (folder / stale).unlink()
+    return written
+
+
+def _build_into(folder: Path, only: list[str] | None = None, *, progress: bool = False) -> list[str]:
+    """Write the samples into ``folder`` (a fresh one); returns the relative paths written."""
     p = plan(only)
     folder.mkdir(parents=True, exist_ok=True)
     written: list[str] = []
@@ -142,9 +161,6 @@ def build(folder: Path = SAMPLES_DIR, only: list[str] | None = None, *, progress
     finally:
         if bar is not None:
             bar.close()
-    if p.full and prune:
-        for stale in sorted(set(_files(folder)) - set(written)):
-            (folder / stale).unlink()
     return written
 
 
@@ -165,33 +181,22 @@ class CheckResult:
 
 
 def check(folder: Path = SAMPLES_DIR, only: list[str] | None = None, *, progress: bool = False) -> CheckResult:
-    """Rebuild into a temporary folder and compare with ``folder`` byte for byte."""
+    """Rebuild into a temporary folder and compare with ``folder``: bytes where the content is
+    integer-exact, numbers within the tolerances of :mod:`~burnish.tools.samples.compare` elsewhere,
+    so the verdict does not depend on the CPU."""
     with tempfile.TemporaryDirectory(prefix="burnish-samples-") as tmp:
         fresh = Path(tmp)
-        written = build(fresh, only, progress=progress, prune=False)
+        written = _build_into(fresh, only, progress=progress)
         stale, missing, notes = [], [], {}
         for relative in sorted(written):
             current = folder / relative
             if not current.is_file():
                 missing.append(relative)
-            elif current.read_bytes() != (fresh / relative).read_bytes():
+            elif (why := compare.difference(current, fresh / relative, current_root=folder, fresh_root=fresh)):
                 stale.append(relative)
-                notes[relative] = _difference(current, fresh / relative)
+                notes[relative] = why
         extra = sorted(set(_files(folder)) - set(written)) if not only and folder.is_dir() else []
     return CheckResult(stale, missing, extra, notes)
-
-
-def _difference(old: Path, new: Path) -> str:
-    """A hint for a stale image: same pixels (a different zlib/OpenEXR build) or not."""
-    if old.suffix == ".png":
-        from burnish.tools.png import PNGError, read_png
-
-        try:
-            same = (read_png(old) == read_png(new)).all()
-        except (PNGError, ValueError):
-            return "not a readable PNG"
-        return "same pixels, different bytes (another zlib build?)" if same else "pixels differ"
-    return "bytes differ"
 
 
 def total_bytes(folder: Path = SAMPLES_DIR) -> int:

@@ -108,7 +108,7 @@ def deformation_modes(gltf, assets: Assets) -> None:
 
 AS_EXPONENTS = (30.0, 300.0)
 # Half-maximum widths match when α_GGX = k · α_Beckmann: Beckmann falls to ½ at tan θ = α √(ln 2),
-# GGX at tan θ = α √(√2 − 1), so k = √(ln 2 / (√2 − 1)) ≈ 1.294. AS and Ward match through eq. (39).
+# GGX at tan θ = α √(√2 − 1), so k = √(ln 2 / (√2 − 1)) ≈ 1.294. AS and Ward match through eq. (40).
 GGX_WIDTH_FACTOR = math.sqrt(math.log(2.0) / (math.sqrt(2.0) - 1.0))
 
 
@@ -291,12 +291,12 @@ SAMPLES = [
            "Ashikhmin–Shirley, Ward and GGX with matched highlight widths",
            "Columns AS e = (30, 300), Ward α = √(2/(e + 2)) = (0.25, 0.081), GGX from core roughness and "
            "KHR_materials_anisotropy strength, matched at half maximum; bottom row with the scratch map.",
-           ("ashikhmin-shirley", "ward", "ggx", "KHR_materials_anisotropy", "fallback eq. (39)"),
+           ("ashikhmin-shirley", "ward", "ggx", "KHR_materials_anisotropy", "fallback eq. (40)"),
            distributions, textures=("scratch-directional",), views=(View(), STUDIO), size=(288, 192)),
     Sample("energy-furnace", "features",
            "energyConserving off / on in the white furnace",
            "White metal (F0 = 1) lit only by the uniform white environment; columns: no scratches, linear and "
-           "smooth at |Δ| = 0.4 and 0.8; top row energyConserving false, bottom true (eq. (30)).",
+           "smooth at |Δ| = 0.4 and 0.8; top row energyConserving false, bottom true (eq. (31)).",
            ("energyConserving", "deformation linear", "deformation smooth", "constant Δ", "furnace"),
            energy_furnace, textures=("delta-040-000", "delta-080-000"),
            views=(View(environment="white", lights=False),), size=(320, 128)),

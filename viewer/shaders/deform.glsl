@@ -62,7 +62,7 @@ vec2 unwarpLinear(vec3 h, vec2 delta)
     return h.xy - rayRatio(h, delta) * delta;
 }
 
-// det DT = 1 − Δ·p̂; spec eq. (30), (36). p = 0 is a cone point: 1 there, the direction average.
+// det DT = 1 − Δ·p̂; spec eq. (31), (37). p = 0 is a cone point: 1 there, the direction average.
 float jacobianLinear(vec2 p, vec2 delta)
 {
     float r = length(p);
@@ -83,7 +83,7 @@ vec2 unwarpSmooth(vec3 h, vec2 delta)
     return h.xy - sqrt(max(rayRatio(h, delta), 0.0)) * delta;
 }
 
-// det DT of the smooth warp, 1 − Δ·p̂ / (2√(1 − |p|)); spec eq. (36). Negative in the fold band.
+// det DT of the smooth warp, 1 − Δ·p̂ / (2√(1 − |p|)); spec eq. (37). Negative in the fold band.
 float jacobianSmooth(vec2 p, vec2 delta)
 {
     float r = length(p);
@@ -105,7 +105,7 @@ vec3 unwarp(vec3 h, vec2 delta)
 
 #if defined(ENERGY_CONSERVING)
 #if defined(DEFORMATION_SMOOTH)
-// det DA(p') = 1 − Δ·∇√t of the normative unwarp; spec eq. (30). With m = k − (a − q):
+// det DA(p') = 1 − Δ·∇√t of the normative unwarp; spec eq. (31). With m = k − (a − q):
 // ∇m = ((a − q)Δ + k w)/q, ∇t = (−2p' m − c ∇m)/m², ∇√t = ∇t/(2√t). Within CONE_RADIUS of
 // p' = C' (q = 0) the cone point takes ∇q = 0 (∇m = −Δ), spec §3.5. Grows like 1/√c at the rim.
 float jacobianUnwarpSmooth(vec3 h, vec2 delta)
@@ -123,7 +123,7 @@ float jacobianUnwarpSmooth(vec3 h, vec2 delta)
 }
 #endif
 
-// The energy-conserving factor of spec eq. (30) at h, given p = U(p'):
+// The energy-conserving factor of spec eq. (31) at h, given p = U(p'):
 // linear 1/J_lin(p), smooth |det DA(p')|.
 float energyFactor(vec3 h, vec2 delta, vec2 p)
 {

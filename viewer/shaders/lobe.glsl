@@ -3,7 +3,7 @@
 // SurfaceParams. l, v, h are in the shading tangent frame (T, B, N).
 //
 // Techniques: `mdf` (default, the spec: Δ enters only through D', spec eq. (29)),
-// TECHNIQUE_NORMAL_MAP (the paper's naive baseline, spec eq. (41): the normal tilts to
+// TECHNIQUE_NORMAL_MAP (the paper's naive baseline, spec eq. (42): the normal tilts to
 // ñ = (Δx, Δy, √(1 − |Δ|²)) and φ stays that of the untilted frame) and TECHNIQUE_NONE
 // (Δ = 0; compiled as deformation `none`).
 
@@ -44,7 +44,7 @@ float D_Distribution(vec2 pa, float z2, vec2 alpha)
 }
 
 #if defined(TECHNIQUE_NORMAL_MAP)
-// Orthonormal frame (T̃, B̃, ñ) of spec eq. (41): ñ = (Δx, Δy, √(1 − |Δ|²)), T̃ = Gram–Schmidt of
+// Orthonormal frame (T̃, B̃, ñ) of spec eq. (42): ñ = (Δx, Δy, √(1 − |Δ|²)), T̃ = Gram–Schmidt of
 // the x axis against ñ (|Δ| ≤ 0.99 keeps it nonzero), B̃ = ñ × T̃. The model's _tilted_frame.
 mat3 tiltedFrame(vec2 delta)
 {
@@ -53,7 +53,7 @@ mat3 tiltedFrame(vec2 delta)
     return mat3(t, cross(n, t), n);
 }
 
-// Naive normal mapping, paper eq. 2; spec eq. (41) (the model's d_tilted): D at
+// Naive normal mapping, paper eq. 2; spec eq. (42) (the model's d_tilted): D at
 // p̃ = sin θ̃ · (h.xy/|h.xy|) in the anisotropy frame, with cos θ̃ = h·ñ. sin θ̃ = |h × ñ| keeps
 // the digits that √(1 − cos²θ̃) loses in narrow lobes.
 float D_NormalMapped(vec3 h, SurfaceParams s)
@@ -71,7 +71,7 @@ float D_NormalMapped(vec3 h, SurfaceParams s)
 }
 #endif
 
-// D'(h) of the compiled technique: D(R(−θ) U(p')) (× the energy factor); spec eq. (29)–(30).
+// D'(h) of the compiled technique: D(R(−θ) U(p')) (× the energy factor); spec eq. (29)–(31).
 float D_Deformed(vec3 h, SurfaceParams s)
 {
     if (!(h.z > 0.0)) return 0.0;

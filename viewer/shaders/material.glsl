@@ -10,7 +10,7 @@
 #include "frame.glsl"
 #include "anisotropy.glsl"
 
-// Spec §3.2: Ward and GGX widths below α_min are raised to it before eq. (7), (8), (15), (34), (35):
+// Spec §3.2: Ward and GGX widths below α_min are raised to it before eq. (7), (8), (15), (35), (36):
 // roughness 0 makes eq. (8) a delta function, and below ~1e-19 α_x α_y underflows (∞·0).
 const float ALPHA_MIN = 1e-4;
 

@@ -34,7 +34,7 @@ def test_shading_matches_model(ctx, distribution, deformation, ec):
 @pytest.mark.parametrize("distribution", ["ashikhmin-shirley", "ward", "ggx"])
 @pytest.mark.parametrize("technique", ["normal-map", "none"])
 def test_shading_matches_model_comparison_techniques(ctx, distribution, technique):
-    """The paper's naive baseline (spec eq. (41)) and `none` match the model's techniques too."""
+    """The paper's naive baseline (spec eq. (42)) and `none` match the model's techniques too."""
     got = render(ctx, ext_material(distribution, "smooth", False, constant_scratch()), technique)
     want = reference_radiance(model_material(distribution, "smooth", False), expected_delta(), technique)
     # The baseline takes φ from the untilted frame, undefined at its pole: within |h.xy| < 0.01 a

@@ -134,7 +134,7 @@ def test_vectors_texels(ctx, programs, vectors):
 
 @pytest.mark.parametrize("mode", ["none", "linear", "smooth"])
 def test_vectors_warps(ctx, programs, vectors, mode):
-    """Unwarped point U(p') and energy factor; spec eq. (26)–(30)."""
+    """Unwarped point U(p') and energy factor; spec eq. (26)–(31)."""
     cases = [c for c in vectors["warps"] if c["mode"] == mode]
     n = len(cases)
     rows = np.zeros((2, n, 4), np.float32)
@@ -172,7 +172,7 @@ def _half(l, v):
 
 @pytest.mark.parametrize("distribution", ["ashikhmin-shirley", "ward", "ggx"])
 def test_vectors_brdf(ctx, programs, vectors, distribution):
-    """D' and f for every material × deformation × energy flag of the vectors; spec eq. (12)–(17), (29)–(30)."""
+    """D' and f for every material × deformation × energy flag of the vectors; spec eq. (12)–(17), (29)–(31)."""
     cases = vectors["brdf"]
     for key, indices in _brdf_groups(cases).items():
         if key[0] != distribution:
