@@ -1,6 +1,6 @@
 """The samples' scratch maps: made by the scratch generator, or by hand for the hard cases.
 
-All are 16-bit linear PNG tangent-space normal maps (spec eq. (16); +X right, +Y up the image)
+All are 16-bit linear PNG tangent-space normal maps (spec eq. (18); +X right, +Y up the image)
 in ``samples/textures/``, each with a JSON sidecar saying how it was made. Generator maps carry
 the generator's ``params`` (so ``burnish scratches --from NAME.json -o NAME.png`` makes the
 same pixels, before any step listed under ``post``). Sizes are what the scenes need: 512² for
@@ -30,16 +30,16 @@ MID = 32768                 # decodes to +1.5e-5 per channel: a zero-length norm
 
 
 def encode(n: np.ndarray) -> np.ndarray:
-    """Normals (..., 3), any length, as 16-bit codes c = round((n + 1)/2 · 65535) (eq. (16) inverted)."""
+    """Normals (..., 3), any length, as 16-bit codes c = round((n + 1)/2 · 65535) (eq. (18) inverted)."""
     return np.rint((np.clip(n, -1.0, 1.0) + 1.0) * 0.5 * TOP).astype(np.uint16)
 
 
 def decode(codes: np.ndarray) -> np.ndarray:
-    """Spec eq. (16): n = 2c/65535 − 1 per channel, float64."""
+    """Spec eq. (18): n = 2c/65535 − 1 per channel, float64."""
     return 2.0 * np.asarray(codes, np.float64) / TOP - 1.0
 
 
-# Texels a conformant renderer must read as Δ = 0 (spec eq. (17): |n_s|² < 0.25 or n_s.z ≤ 0).
+# Texels a conformant renderer must read as Δ = 0 (spec eq. (19): |n_s|² < 0.25 or n_s.z ≤ 0).
 INVALID_TEXELS = {
     "zero-length": np.array([MID, MID, MID], np.uint16),      # n ≈ (1.5e-5, 1.5e-5, 1.5e-5)
     "black": np.array([0, 0, 0], np.uint16),                  # n = (−1, −1, −1): long enough, z < 0
@@ -58,6 +58,7 @@ class TextureSpec:
     post: str | None = None                   # a step after the generator, in words
     maker: str | None = None                  # hand-made maps: a function name in this module
     args: tuple = field(default_factory=tuple)
+    bits: int = BITS                          # 16, or 8 for the re-quantized maps (issue 12 item 9)
 
     @property
     def file(self) -> str:
@@ -74,7 +75,7 @@ class TextureSpec:
     def sidecar(self, pixels: np.ndarray) -> dict:
         record = {
             "description": self.description,
-            "normal_map": {"file": Path(self.file).name, "bits": BITS, "encoding": NORMAL_ENCODING,
+            "normal_map": {"file": Path(self.file).name, "bits": self.bits, "encoding": NORMAL_ENCODING,
                            "size": [int(pixels.shape[1]), int(pixels.shape[0])],
                            "pixels_sha256": pixels_sha256(pixels)},
             "made_by": f"burnish samples build (burnish {__version__}), tools/samples/textures.py",
@@ -102,7 +103,7 @@ def _domes(normal: np.ndarray) -> np.ndarray:
 
 
 def constant(magnitude: float, angle_degrees: float) -> np.ndarray:
-    """A map whose every texel decodes to Δ = magnitude · (cos a, sin a) (a unit normal, eq. (17))."""
+    """A map whose every texel decodes to Δ = magnitude · (cos a, sin a) (a unit normal, eq. (19))."""
     a = math.radians(angle_degrees)
     dx, dy = magnitude * math.cos(a), magnitude * math.sin(a)
     n = np.array([dx, dy, math.sqrt(max(0.0, 1.0 - dx * dx - dy * dy))])
@@ -113,7 +114,7 @@ def invalid_texels(size: int, cell: int, seed: int) -> np.ndarray:
     """Random scratches from the generator, with every other cell of a checkerboard made invalid.
 
     The invalid cells cycle through the kinds of :data:`INVALID_TEXELS`; a conformant renderer
-    treats them as Δ = 0 (spec eq. (17)), i.e. like the unscratched surface.
+    treats them as Δ = 0 (spec eq. (19)), i.e. like the unscratched surface.
     """
     params = scratches.preset("random", size=size, seed=seed, density=INVALID_MAP_DENSITY)
     normal = scratches.generate(params, bits=BITS).normal
@@ -126,6 +127,17 @@ def invalid_texels(size: int, cell: int, seed: int) -> np.ndarray:
                 normal[i * cell:(i + 1) * cell, j * cell:(j + 1) * cell] = kinds[number % len(kinds)]
                 number += 1
     return normal
+
+
+def requantized_8bit(source: str) -> np.ndarray:
+    """Another map of :data:`TEXTURES` re-quantized to 8 bits: c₈ = round((n + 1)/2 · 255) of its n.
+
+    What nearly every real normal map is: the flat texel becomes (128, 128, 255), Δ ≈ 0.0055
+    (spec §3.4), and a code step is 2/255 in n. Renderers must filter these as precisely as the
+    16-bit original (spec §6.5): llvmpipe's UNORM8 filtering does not (DESIGN §9).
+    """
+    n = decode(TEXTURES[source].pixels())
+    return np.rint((np.clip(n, -1.0, 1.0) + 1.0) * 0.5 * 255.0).astype(np.uint8)
 
 
 BUMPS = ScratchParams(size=256, seed=2, preset=None,
@@ -144,6 +156,8 @@ TEXTURES: dict[str, TextureSpec] = {spec.name: spec for spec in (
                 params=BUMPS, post="domes"),
     TextureSpec("invalid-texels", "random scratches with every other 16-texel cell invalid (zero-length, "
                 "black, below the horizon, too short): Δ = 0 there", maker="invalid_texels", args=(128, 16, 9)),
+    TextureSpec("scratch-directional-8bit", "scratch-directional re-quantized to 8 bits (the usual normal-map "
+                "depth)", maker="requantized_8bit", args=("scratch-directional",), bits=8),
     *(TextureSpec(f"delta-{round(m * 100):03d}-{a:03d}", f"constant Δ = {m:g} at {a}° (CCW from +x)",
                   maker="constant", args=(m, a))
       for m, a in ((0.2, 0), (0.4, 0), (0.6, 0), (0.4, 90), (0.4, 45), (0.8, 0), (0.7, 30))),

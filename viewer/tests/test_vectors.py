@@ -58,7 +58,7 @@ def programs(gl):
     cache.release()
 
 
-def run_pass(ctx, programs, defines, rows, textures=()):
+def run_pass(ctx, programs, defines, rows, textures=(), uniforms=None):
     """Draw vectors.frag over an N×1 RGBA32F target; rows (R, N, 4) float32 are the inputs."""
     import moderngl
 
@@ -71,6 +71,8 @@ def run_pass(ctx, programs, defines, rows, textures=()):
     for unit, (name, texture) in enumerate(textures, start=1):
         texture.use(location=unit)
         program[name] = unit
+    for name, value in (uniforms or {}).items():
+        program[name] = value
     target = ctx.texture((n, 1), 4, dtype="f4")
     fbo = ctx.framebuffer([target])
     fbo.use()
@@ -104,7 +106,7 @@ def check(got, want, allowed, label, rows):
 
 
 def test_vectors_texels(ctx, programs, vectors):
-    """Stored texel (through a real RGB8 / RGB16 UNORM texture) → Δ; spec eq. (16)–(19)."""
+    """Stored texel (through a real RGB8 / RGB16 UNORM texture) → Δ; spec eq. (18)–(22)."""
     import moderngl
 
     cases = vectors["texels"]
@@ -132,7 +134,7 @@ def test_vectors_texels(ctx, programs, vectors):
 
 @pytest.mark.parametrize("mode", ["none", "linear", "smooth"])
 def test_vectors_warps(ctx, programs, vectors, mode):
-    """Unwarped point U(p') and energy factor; spec eq. (22)–(26)."""
+    """Unwarped point U(p') and energy factor; spec eq. (26)–(31)."""
     cases = [c for c in vectors["warps"] if c["mode"] == mode]
     n = len(cases)
     rows = np.zeros((2, n, 4), np.float32)
@@ -170,7 +172,7 @@ def _half(l, v):
 
 @pytest.mark.parametrize("distribution", ["ashikhmin-shirley", "ward", "ggx"])
 def test_vectors_brdf(ctx, programs, vectors, distribution):
-    """D' and f for every material × deformation × energy flag of the vectors; spec eq. (10)–(15), (25)–(26)."""
+    """D' and f for every material × deformation × energy flag of the vectors; spec eq. (12)–(17), (29)–(31)."""
     cases = vectors["brdf"]
     for key, indices in _brdf_groups(cases).items():
         if key[0] != distribution:

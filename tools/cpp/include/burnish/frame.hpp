@@ -1,4 +1,4 @@
-// The shading frame and the anisotropy axes, spec §3.1 eq. (1), (2), (36).
+// The shading frame and the anisotropy axes, spec §3.1 eq. (1), (3), (2).
 #pragma once
 
 #include "common.hpp"
@@ -22,7 +22,7 @@ inline Vec3<T> bitangent(Vec3<T> n, Vec3<T> t, T w)
     return cross(n, t) * w;
 }
 
-// The shading frame of spec eq. (36). n0, t0: interpolated NORMAL and TANGENT.xyz (normalized
+// The shading frame of spec eq. (2). n0, t0: interpolated NORMAL and TANGENT.xyz (normalized
 // here); w: TANGENT.w (±1); front: false on the back face of a double-sided material, where the
 // whole frame is reflected through the origin (N0, T0 and w reversed, spec §3.1); normalTexel:
 // the decoded, scaled core normalTexture texel, or nullptr without one.
@@ -45,7 +45,7 @@ inline Frame<T> shadingFrame(Vec3<T> n0, Vec3<T> t0, T w, bool front, const Vec3
     return {t, bitangent(n, t, w), n};
 }
 
-// x_a = cos θ T + sin θ B, y_a = −sin θ T + cos θ B; spec eq. (2).
+// x_a = cos θ T + sin θ B, y_a = −sin θ T + cos θ B; spec eq. (3).
 template <typename T>
 inline void anisotropyAxes(const Frame<T>& frame, T theta, Vec3<T>& xa, Vec3<T>& ya)
 {
