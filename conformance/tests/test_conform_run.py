@@ -31,8 +31,23 @@ def test_planted_bug_fails_a_punctual_case(mutant):
     assert _first_failure(mutant, PUNCTUAL), f"mutant {mutant.name} passes every punctual case: the budget is too loose"
 
 
-@pytest.mark.parametrize("mutant", [m for m in ALL_MUTANTS if m.environment], ids=lambda m: m.name)
+#: Bugs whose environment-only proof needs a case the unmodified viewer fails today
+#: (VIEWER_ENVIRONMENT_BIAS). dropped-clamp matters only where |Δ| reaches the clamp, i.e. in
+#: hard-delta-near-clamp-outdoor-env-only, and there the mutant fails 4.87 % of the interior
+#: pixels against the correct viewer's 4.97 %: the viewer's bias hides it. Strict: the test
+#: errors once issue 14 removes the bias and the proof goes through, so the entry must go.
+ENVIRONMENT_PROOF_BLOCKED = {"dropped-clamp": "blocked by the viewer's environment bias (issue 14)"}
+
+
+def _environment_params():
+    for m in ALL_MUTANTS:
+        if m.environment:
+            blocked = ENVIRONMENT_PROOF_BLOCKED.get(m.name)
+            yield pytest.param(m, id=m.name, marks=[pytest.mark.xfail(strict=True, reason=blocked)] if blocked else [])
+
+
+@pytest.mark.parametrize("mutant", list(_environment_params()))
 def test_planted_bug_fails_an_environment_only_case(mutant):
-    assert len(ENVIRONMENT_ONLY) >= 4
+    assert len(ENVIRONMENT_ONLY) >= 5
     assert _first_failure(mutant, ENVIRONMENT_ONLY), (
         f"mutant {mutant.name} changes environment shading yet passes every environment-only case")
