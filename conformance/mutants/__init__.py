@@ -86,8 +86,11 @@ MUTANTS = (
                      "decodeTexel(pow(texture(u_ScratchedAniso_scratchTexture, uv).rgb, vec3(2.2)))"),)),
     Mutant("missing-fresnel", "Fresnel dropped: F = F0 (eq. (9))",
            patches=(("brdf.glsl", "return f0 + (1.0 - f0) * (m2 * m2 * m);", "return f0;"),)),
+    # environment=False: the environment estimator weighs f/pdf with the sampler's pdf, which carries
+    # the same normalization, so it cancels (measured on fig12-scratched-plate-outdoor-env-only: at
+    # most 0.18 % change, p99 5e-5, all of it through the mip level the pdf picks).
     Mutant("wrong-as-normalization", "Blinn–Phong's √((e_x+2)(e_y+2))/(2π) instead of √((e_x+1)(e_y+1))/(2π) (eq. (4))",
-           patches=(("brdf.glsl", "sqrt((e.x + 1.0) * (e.y + 1.0)) * INV_TWO_PI",
+           environment=False, patches=(("brdf.glsl", "sqrt((e.x + 1.0) * (e.y + 1.0)) * INV_TWO_PI",
                      "sqrt((e.x + 2.0) * (e.y + 2.0)) * INV_TWO_PI"),)),
     Mutant("ignored-scale", "scratchTexture.scale ignored (taken as 1, eq. (16))",
            patches=(("material.glsl", "deltaFromNormal(n, u_ScratchedAniso_scratchScale)", "deltaFromNormal(n, 1.0)"),)),

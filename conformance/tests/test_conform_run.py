@@ -31,12 +31,20 @@ def test_planted_bug_fails_a_punctual_case(mutant):
     assert _first_failure(mutant, PUNCTUAL), f"mutant {mutant.name} passes every punctual case: the budget is too loose"
 
 
-#: Bugs whose environment-only proof needs a case the unmodified viewer fails today
-#: (VIEWER_ENVIRONMENT_BIAS). dropped-clamp matters only where |Δ| reaches the clamp, i.e. in
-#: hard-delta-near-clamp-outdoor-env-only, and there the mutant fails 4.87 % of the interior
-#: pixels against the correct viewer's 4.97 %: the viewer's bias hides it. Strict: the test
-#: errors once issue 14 removes the bias and the proof goes through, so the entry must go.
-ENVIRONMENT_PROOF_BLOCKED = {"dropped-clamp": "blocked by the viewer's environment bias (issue 14)"}
+#: Bugs that change environment shading but that no environment-only case proves yet. Strict
+#: xfail: the test errors as soon as the proof goes through, so an entry cannot outlive its cause.
+#: - dropped-clamp matters only where |Δ| reaches the clamp, i.e. in
+#:   hard-delta-near-clamp-outdoor-env-only, and there the mutant fails 4.87 % of the interior
+#:   pixels against the correct viewer's 4.97 %: the viewer's own bias (VIEWER_ENVIRONMENT_BIAS,
+#:   issue 14) hides it.
+#: - missing-fresnel: every sample is a metal with a grey or white base colour (F0 ≥ 0.9), so
+#:   Schlick's rise adds at most (1 − F0)(1 − VoH)⁵ ≈ 4 % even at the grazing view of
+#:   hard-grazing-camera-outdoor-env-only (which it passes), below the 5 % estimator latitude; a
+#:   case with a dielectric or a dark metal (issue 12 item 8, the coverage matrix) would prove it.
+ENVIRONMENT_PROOF_BLOCKED = {
+    "dropped-clamp": "blocked by the viewer's environment bias (issue 14)",
+    "missing-fresnel": "needs a low-F0 material under environment light only (issue 12 item 8)",
+}
 
 
 def _environment_params():
@@ -48,6 +56,6 @@ def _environment_params():
 
 @pytest.mark.parametrize("mutant", list(_environment_params()))
 def test_planted_bug_fails_an_environment_only_case(mutant):
-    assert len(ENVIRONMENT_ONLY) >= 5
+    assert len(ENVIRONMENT_ONLY) >= 6
     assert _first_failure(mutant, ENVIRONMENT_ONLY), (
         f"mutant {mutant.name} changes environment shading yet passes every environment-only case")
