@@ -37,7 +37,8 @@ def test_route_list_render_check_passes_every_case(tmp_path, capsys):
     for case in manifest["cases"]:
         assert (renders / case["output"]["file"]).is_file(), case["id"]
     levels = [arg for level in LEVELS for arg in ("--level", level)]
-    code = main(["conform", "check", str(renders), *levels, "--report", str(tmp_path / "report"), "--no-flip"])
+    code = main(["conform", "check", str(renders), *levels, "--report", str(tmp_path / "report"), "--no-flip",
+                 "--no-diagnose"])
     out = capsys.readouterr().out
     results = _results(tmp_path / "report")
     assert set(results) == set(ids), "check judged a different set of cases than the manifest lists"
@@ -59,7 +60,7 @@ def test_route_with_naive_normal_mapping_fails_most_cases(tmp_path, capsys):
     assert main(["conform", "render", *ids, "-o", str(renders), "--technique", "normal-map"]) == 0
     capsys.readouterr()
     code = main(["conform", "check", str(renders), "--level", "punctual", "--report", str(tmp_path / "r"),
-                 "--no-flip"])
+                 "--no-flip", "--no-diagnose"])
     capsys.readouterr()
     results = _results(tmp_path / "r")
     failed = [i for i, r in results.items() if not r["passed"]]
