@@ -14,6 +14,7 @@ from typing import NoReturn
 
 from burnish.tools.validate import index_message, pointer_join, preview
 
+from .confine import Budget
 from .errors import SceneError
 
 MISSING = object()             # default for a required property
@@ -21,6 +22,14 @@ MISSING = object()             # default for a required property
 
 def _is_number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _is_finite(value) -> bool:
+    """A finite number; an integer beyond float64's range (a 400-digit literal) is not."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 def _is_integer(value) -> bool:
@@ -45,10 +54,15 @@ class Document:
         The folder relative URIs resolve against.
     glb_bin : bytes or None
         A GLB's BIN chunk, the data of ``buffers[0]`` when that has no ``uri``.
+    budget : Budget or None
+        The bytes this asset may still make the loader allocate (:mod:`burnish.scene.confine`);
+        a fresh per-asset budget when None.
     """
 
-    def __init__(self, json: dict, *, file: str, folder: Path, glb_bin: bytes | None = None):
+    def __init__(self, json: dict, *, file: str, folder: Path, glb_bin: bytes | None = None,
+                 budget: Budget | None = None):
         self.json, self.file, self.folder, self.glb_bin = json, file, folder, glb_bin
+        self.budget = Budget() if budget is None else budget
         self._warnings: dict[str, None] = {}       # ordered, without repeats
         self._grouped: dict[str, list[str]] = {}   # message -> pointers where it applies
         self._arrays: dict[str, list] = {}
@@ -59,7 +73,18 @@ class Document:
         return f"{self.file}: {pointer}" if pointer else self.file
 
     def fail(self, pointer: str, message: str) -> NoReturn:
-        raise SceneError(f"{self.where(pointer)}: {message}")
+        error = SceneError(f"{self.where(pointer)}: {message}")
+        error.pointer, error.detail = pointer, message   # for burnish validate's diagnostics
+        raise error
+
+    def charge(self, pointer: str, size: int, what: str) -> None:
+        """Reserve ``size`` bytes of the asset's budget before allocating them; fails at ``pointer`` if they do not fit."""
+        from .confine import BudgetError
+
+        try:
+            self.budget.charge(size, what)
+        except BudgetError as error:
+            self.fail(pointer, str(error))
 
     def warn(self, pointer: str, message: str) -> None:
         self._warnings[f"{self.where(pointer)}: {message}"] = None
@@ -152,7 +177,7 @@ class Document:
             return default
         value = parent[key]
         where = pointer_join(pointer, key)
-        if not _is_number(value) or not math.isfinite(value):
+        if not _is_number(value) or not _is_finite(value):
             self.fail(where, f"{preview(value)} is not a number")
         self._check_range(value, where, minimum, maximum, above, below)
         return float(value)
@@ -167,7 +192,7 @@ class Document:
         if not isinstance(value, list) or len(value) != length:
             self.fail(where, f"{preview(value)} is not an array of {length} numbers")
         for position, item in enumerate(value):
-            if not _is_number(item) or not math.isfinite(item):
+            if not _is_number(item) or not _is_finite(item):
                 self.fail(pointer_join(where, position), f"{preview(item)} is not a number")
             self._check_range(item, pointer_join(where, position), minimum, maximum)
         return tuple(float(item) for item in value)

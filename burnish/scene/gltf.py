@@ -42,7 +42,9 @@ import numpy as np
 from burnish.tools.validate import (ERROR, EXTENSION, GLB_MAGIC, WARNING, GlbError, decode_json, index_message,
                                     parse_glb, pointer_join, preview, validate_json)
 
+from . import limits
 from .accessors import Buffers
+from .confine import MAX_DECODED_BYTES, ConfinementError, read_file
 from .document import Document
 from .environment import attach_environment
 from .errors import SceneError
@@ -89,7 +91,22 @@ def load(path: str | os.PathLike, *, environment: Environment | str | os.PathLik
     path = Path(path)
     file = str(path)
     document, glb_bin, notes = _read(path, file)
-    doc = Document(document, file=file, folder=path.parent, glb_bin=glb_bin)
+    scene = load_document(document, file=file, folder=path.parent, glb_bin=glb_bin, notes=notes)
+    attach_environment(scene, environment)
+    return scene
+
+
+def load_document(document: dict, *, file: str, folder: Path, glb_bin: bytes | None = None,
+                  notes=()) -> Scene:
+    """The scene of a parsed glTF document that ``burnish.tools.validate.validate_json`` passed.
+
+    The part of :func:`load` after reading and validating the JSON; ``burnish validate`` runs
+    it too (``burnish.tools.validate_core``), so a file it passes is one this loader loads.
+    ``notes``: validator warnings to keep among the scene's warnings. No environment is attached.
+    """
+    doc = Document(document, file=file, folder=folder, glb_bin=glb_bin)
+    if glb_bin is not None:
+        doc.charge("", len(glb_bin), "the GLB's BIN chunk")
     for note in notes:
         doc.warn(note.pointer, note.message)
     _check_asset(doc)
@@ -100,20 +117,19 @@ def load(path: str | os.PathLike, *, environment: Environment | str | os.PathLik
     _place_nodes(doc, scene, Meshes(doc, buffers, materials))
     _warn_unsupported(doc)
     scene.warnings = doc.warnings()
-    attach_environment(scene, environment)
     return scene
 
 
 def _read(path: Path, file: str):
     """The document, the GLB BIN chunk (or None) and the validator's warnings; its errors raise."""
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise SceneError(f"{file}: file not found") from None
-    except IsADirectoryError:
-        raise SceneError(f"{file}: is a folder, not a .gltf or .glb file") from None
-    except OSError as error:
-        raise SceneError(f"{file}: cannot read: {error.strerror or error}") from None
+    if path.is_dir():
+        raise SceneError(f"{file}: is a folder, not a .gltf or .glb file")
+    if not path.exists():
+        raise SceneError(f"{file}: file not found")
+    try:   # the asset file itself is bounded too (a .glb holds its BIN chunk)
+        data = read_file(path.resolve(), MAX_DECODED_BYTES, name="the file")
+    except ConfinementError as error:
+        raise SceneError(f"{file}: {error}") from None
     glb_bin, bin_length = None, None
     if path.suffix.lower() == ".glb" or data.startswith(GLB_MAGIC):
         kind = "glb"
@@ -199,12 +215,24 @@ def _place_nodes(doc: Document, scene: Scene, meshes: Meshes) -> None:
             doc.fail(where, "the node hierarchy has a cycle")
         visited.add(index)
         node = nodes[index]
-        world = parent_world @ _local_matrix(doc, node, where)
+        with np.errstate(over="ignore", invalid="ignore"):   # an overflow is reported just below
+            world = parent_world @ _local_matrix(doc, node, where)
+        if problem := limits.world_problem(world):
+            doc.fail(where, problem)
         name = doc.name(node, where)
         if "mesh" in node:
             mesh = doc.integer(node, "mesh", where, minimum=0)
-            for primitive in meshes.primitives(mesh, pointer_join(where, "mesh")):
+            primitives = meshes.primitives(mesh, pointer_join(where, "mesh"))
+            if limits.squashed(world):
+                doc.warn(where, "its world transform has a zero (or below 1e-9) scale: its mesh is not drawn")
+                primitives = []
+            for primitive in primitives:
+                if problem := limits.reach_problem(primitive.positions, world):
+                    doc.fail(where, problem)
                 scene.instances.append(Instance(primitive=primitive, world=world, node=name))
+        if ("camera" in node or doc.extension(node, KHR_LIGHTS_PUNCTUAL, where) is not None) and \
+                (problem := limits.frame_problem(world, "camera" if "camera" in node else "light")):
+            doc.fail(where, problem)
         if "camera" in node:
             scene.cameras.append(_camera(doc, node["camera"], pointer_join(where, "camera"), world, name))
         light = doc.extension(node, KHR_LIGHTS_PUNCTUAL, where)
@@ -313,7 +341,7 @@ def _light(doc: Document, index: int, pointer: str, world: np.ndarray, node_name
     name = light["name"] if isinstance(light.get("name"), str) and light["name"] else node_name
     result = Light(type=kind, world=world, name=name,
                    color=doc.numbers(light, "color", where, 3, (1.0, 1.0, 1.0), minimum=0, maximum=1),
-                   intensity=doc.number(light, "intensity", where, 1.0, minimum=0),
+                   intensity=doc.number(light, "intensity", where, 1.0, minimum=0, maximum=limits.MAX_INTENSITY),
                    range=doc.number(light, "range", where, None, above=0))
     if kind == "spot":
         spot = doc.obj(light, "spot", where, required=True)
