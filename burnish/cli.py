@@ -19,6 +19,7 @@ COMMAND_MODULES = (
     "burnish.conformance.model.cli",
     "burnish.tools.validate_cli",
     "burnish.tools.scratches_cli",
+    "burnish.tools.material_cli",
     "burnish.tools.bench",
     "burnish.viewer.render_cli",
     "burnish.viewer.view_cli",
