@@ -613,7 +613,8 @@ def _check_primitives(doc: _Document, users: dict[int, dict]) -> None:
                 continue
             where = f"/meshes/{mesh_index}/primitives/{primitive_index}/attributes"
             attributes = _object(primitive.get("attributes"))
-            needed = {name: f"material {material} uses {EXTENSION}, which needs NORMAL and TANGENT"
+            needed = {name: f"material {material} uses {EXTENSION}, which needs NORMAL and TANGENT; "
+                            f"`burnish tangents {doc.file} -o OUT` writes MikkTSpace ones"
                       for name in ("NORMAL", "TANGENT")}
             tex_coord = tex_coords[material]
             if tex_coord is not None:
@@ -819,7 +820,9 @@ def validate_json(document, *, file: str, kind: str, bin_chunk_bytes: int | None
         diagnostics += validate_material(document, file=file)
     else:
         diagnostics += validate_extension_object(document, file=file)
-    return diagnostics
+    from burnish.tools.validate_traps import refine  # authoring traps: near misses, renderer rules, photos
+
+    return refine(document, file=file, kind=kind, diagnostics=diagnostics)
 
 
 def read_bytes(path: Path) -> bytes:

@@ -182,18 +182,27 @@ def _material(doc: Document, textures: Textures, index: int) -> Material:
         factor = doc.number(strength, "emissiveStrength", at, 1.0, minimum=0)
         result.emissive = tuple(factor * channel for channel in result.emissive)
 
-    anisotropy = doc.extension(material, KHR_MATERIALS_ANISOTROPY, where)
-    if anisotropy is not None:
-        at = pointer_join(where, "extensions", KHR_MATERIALS_ANISOTROPY)
-        result.anisotropy = Anisotropy(
-            strength=doc.number(anisotropy, "anisotropyStrength", at, 0.0, minimum=0, maximum=1),
-            rotation=doc.number(anisotropy, "anisotropyRotation", at, 0.0),
-            texture=texture_ref(doc, textures, anisotropy, "anisotropyTexture", at))
+    result.anisotropy = read_anisotropy(doc, textures, material, where)
 
     scratched = doc.extension(material, EXTENSION, where)
     if scratched is not None:
         result.scratched = _scratched(doc, textures, scratched, pointer_join(where, "extensions", EXTENSION))
     return result
+
+
+def read_anisotropy(doc: Document, textures: Textures, material: dict, where: str) -> Anisotropy | None:
+    """KHR_materials_anisotropy of the material at ``where``; None when absent.
+
+    ``burnish validate`` runs this too (burnish.tools.validate_traps), so that what the
+    renderer refuses is an error there as well.
+    """
+    anisotropy = doc.extension(material, KHR_MATERIALS_ANISOTROPY, where)
+    if anisotropy is None:
+        return None
+    at = pointer_join(where, "extensions", KHR_MATERIALS_ANISOTROPY)
+    return Anisotropy(strength=doc.number(anisotropy, "anisotropyStrength", at, 0.0, minimum=0, maximum=1),
+                      rotation=doc.number(anisotropy, "anisotropyRotation", at, 0.0),
+                      texture=texture_ref(doc, textures, anisotropy, "anisotropyTexture", at))
 
 
 def _scratched(doc: Document, textures: Textures, extension: dict, at: str) -> ScratchedAnisotropy:

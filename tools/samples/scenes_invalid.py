@@ -123,7 +123,8 @@ SAMPLES = [
         "missing-tangent", "missing-tangent.gltf", "a primitive using the extension without TANGENT",
         missing_tangent,
         validate=(_pointer_message("missing-tangent.gltf", "/meshes/0/primitives/0/attributes",
-                                   f"missing TANGENT (material 0 uses {m.EXTENSION}, which needs NORMAL and TANGENT)"),)),
+                                   f"missing TANGENT (material 0 uses {m.EXTENSION}, which needs NORMAL and TANGENT; "
+                                   f"`burnish tangents {FOLDER}/missing-tangent.gltf -o OUT` writes MikkTSpace ones)"),)),
     InvalidSample(
         "nan-factor", "nan-factor.gltf", "roughnessFactor: NaN (not JSON, and not a number)", nan_factor,
         validate=(_pointer_message("nan-factor.gltf", "/materials/0/pbrMetallicRoughness/roughnessFactor",

@@ -187,7 +187,7 @@ def test_missing_tangent_is_an_error(tmp_path):
     del document["meshes"][0]["primitives"][0]["attributes"]["TANGENT"]
     assert check(write_gltf(tmp_path, document)) == [
         f"/meshes/0/primitives/0/attributes: missing TANGENT (material 0 uses {EXTENSION}, "
-        "which needs NORMAL and TANGENT)"]
+        f"which needs NORMAL and TANGENT; `burnish tangents {tmp_path / 'asset.gltf'} -o OUT` writes MikkTSpace ones)"]
 
 
 def test_missing_normal_is_an_error(tmp_path):
@@ -381,7 +381,8 @@ def test_cli_exit_codes_and_output_lines(tmp_path, capsys):
     code, out, err = run_cli(capsys, good, bad)
     assert code == 1
     assert out.splitlines() == [f"{bad}: /meshes/0/primitives/0/attributes: missing TANGENT "
-                                f"(material 0 uses {EXTENSION}, which needs NORMAL and TANGENT)"]
+                                f"(material 0 uses {EXTENSION}, which needs NORMAL and TANGENT; "
+                                f"`burnish tangents {bad} -o OUT` writes MikkTSpace ones)"]
     assert "2 files checked: 1 error, 0 warnings" in err
 
 
