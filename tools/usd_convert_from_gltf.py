@@ -185,7 +185,8 @@ class UsdWriter:
             path = looks.AppendChild(self.names.unique(looks, material.get("name"), f"Material_{index}"))
             self.material_paths.append(path)
             write_material(stage, path, material, image_asset=self.image_asset, document=self.source.json,
-                           warn=lambda message, i=index: self.warn(f"/materials/{i}", message))
+                           warn=lambda message, i=index: self.warn(f"/materials/{i}", message),
+                           decoded=self.source.materials[index])
         roots = self.source.roots()
         for index in roots:
             self._node(world.GetPath(), index)

@@ -31,8 +31,9 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 
-from burnish.tools.usd_conventions import (JSON_KEY, fallback_roughness, get_exact, khr_to_transform2d, set_exact,
-                                           shortest_float32, st_name, texcoord_of, transform2d_to_khr)
+from burnish.tools.usd_conventions import (EXACT_KEY, JSON_KEY, as_float32, fallback_roughness, get_exact,
+                                           khr_to_transform2d, set_exact, shortest_float32, st_name, texcoord_of,
+                                           transform2d_to_khr)
 from burnish.tools.usd_registry import NODE_ID, RENDER_CONTEXT
 from burnish.tools.validate import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM
 
@@ -54,6 +55,14 @@ EXTENSION_INPUTS = {"distribution": "distribution", "exponents": "exponents", "w
 KNOWN_EXTENSION_PROPERTIES = set(EXTENSION_INPUTS) | {"scratchTexture"}
 SUPPORTED_MATERIAL_EXTENSIONS = {EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_MATERIALS_EMISSIVE_STRENGTH}
 ANISOTROPY_KEY = f"gltf:{KHR_MATERIALS_ANISOTROPY}"  # Material customData: the KHR object, verbatim JSON
+# KHR anisotropyTexture (spec §5.2, §5.7): UsdUVTexture "AnisotropyTexture" into the node's
+# inputs:anisotropyTexture, decoded (2r − 1, 2g − 1, b). A texture whose every texel has the same
+# (r, g) holds one direction: its angle is folded into inputs:anisotropyRotation and the texture's
+# scale/bias pass only b (the strength mask), with the angle kept in the Material's customData.
+ANISOTROPY_PRIM = "AnisotropyTexture"
+ANISOTROPY_SCALE, ANISOTROPY_BIAS = (2.0, 2.0, 1.0, 1.0), (-1.0, -1.0, 0.0, 0.0)
+FOLDED_SCALE, FOLDED_BIAS = (0.0, 0.0, 1.0, 1.0), (1.0, 0.0, 0.0, 0.0)
+FOLD_KEY = "gltf:anisotropyDirectionFolded"        # Material customData: the folded angle, radians
 
 
 def _types():
@@ -64,7 +73,7 @@ def _types():
             "deformation": T.Token, "energyConserving": T.Bool, "scratchTexture": T.Float3,
             "scratchScale": T.Float, "diffuseColor": T.Color3f, "metallic": T.Float, "roughness": T.Float,
             "normal": T.Normal3f, "occlusion": T.Float, "emissiveColor": T.Color3f, "opacity": T.Float,
-            "opacityThreshold": T.Float, "anisotropyStrength": T.Float, "anisotropyRotation": T.Float}
+            "opacityThreshold": T.Float, "anisotropyStrength": T.Float, "anisotropyRotation": T.Float, "anisotropyTexture": T.Float3}
 
 
 # ==================================================================== glTF → USD
@@ -151,7 +160,7 @@ class _Network:
         return shader.CreateOutput("result", T.Float2)
 
 
-def write_material(stage, path, material: dict, *, image_asset, document: dict, warn) -> None:
+def write_material(stage, path, material: dict, *, image_asset, document: dict, warn, decoded=None) -> None:
     """Define the Material ``path`` from glTF material JSON (already validated).
 
     Parameters
@@ -162,6 +171,8 @@ def write_material(stage, path, material: dict, *, image_asset, document: dict, 
     image_asset : callable ``image index -> str``, the asset path to write for ``images[i]``.
     document : the glTF document (for ``textures`` and ``samplers``).
     warn : callable taking a message about what is not converted (the caller adds the place).
+    decoded : the loader's :class:`burnish.scene.model.Material` of it (decoded textures), or
+        None; it tells whether an anisotropyTexture holds a constant direction.
     """
     from pxr import Gf, UsdShade
 
@@ -266,14 +277,20 @@ def write_material(stage, path, material: dict, *, image_asset, document: dict, 
             threshold.Set(0.0)
     usd_material.CreateSurfaceOutput().ConnectToSource(preview.CreateOutput("surface", types["distribution"]))
 
+    anisotropy_texture, fold = None, None
     if anisotropy is not None:
         kept = {key: value for key, value in anisotropy.items() if key != "anisotropyTexture"}
         if "anisotropyTexture" in anisotropy:
-            warn(f"{KHR_MATERIALS_ANISOTROPY} anisotropyTexture is not converted (the node has no input for it)")
+            fold = constant_direction(decoded)
+            scale, bias = (FOLDED_SCALE, FOLDED_BIAS) if fold is not None else (ANISOTROPY_SCALE, ANISOTROPY_BIAS)
+            anisotropy_texture = network.texture("Anisotropy", anisotropy["anisotropyTexture"], color_space="raw",
+                                                 scale=scale, bias=bias)
+            if fold is not None:
+                usd_material.GetPrim().SetCustomDataByKey(FOLD_KEY, fold)
         usd_material.GetPrim().SetCustomDataByKey(ANISOTROPY_KEY, json.dumps(kept, sort_keys=True))
         if scratched is None:
-            warn(f"{KHR_MATERIALS_ANISOTROPY} has no UsdPreviewSurface input: kept in customData for the glTF "
-                 "round trip; USD renderers ignore it")
+            warn(f"{KHR_MATERIALS_ANISOTROPY} has no UsdPreviewSurface input: kept in customData (and its "
+                 f"texture in {ANISOTROPY_PRIM}) for the glTF round trip; USD renderers ignore it")
 
     if scratched is None:
         return
@@ -302,9 +319,16 @@ def write_material(stage, path, material: dict, *, image_asset, document: dict, 
     node_shader = node
     core_inputs(node, only_present=True, roughness_value=roughness, roughness_texture=True)
     if anisotropy is not None:
-        for key, name in (("anisotropyStrength", "anisotropyStrength"), ("anisotropyRotation", "anisotropyRotation")):
-            if key in anisotropy:
-                set_exact(node.CreateInput(name, types[name]), anisotropy[key], anisotropy[key])
+        if "anisotropyStrength" in anisotropy:
+            value = anisotropy["anisotropyStrength"]
+            set_exact(node.CreateInput("anisotropyStrength", types["anisotropyStrength"]), value, value)
+        if "anisotropyRotation" in anisotropy or fold is not None:
+            value = anisotropy.get("anisotropyRotation", 0.0)
+            set_exact(node.CreateInput("anisotropyRotation", types["anisotropyRotation"]), value + (fold or 0.0),
+                      value)
+        if anisotropy_texture is not None:
+            node.CreateInput("anisotropyTexture", types["anisotropyTexture"]).ConnectToSource(
+                anisotropy_texture.GetOutput("rgb"))
     usd_material.CreateSurfaceOutput(RENDER_CONTEXT).ConnectToSource(
         node.CreateOutput("surface", types["distribution"]))
 
@@ -525,22 +549,58 @@ class NetworkReader:
                 pbr["roughnessFactor"] = fallback_roughness(distribution, extension.get("exponents", (100.0, 100.0)),
                                                             extension.get("wardRoughness", (0.2, 0.2)), 1.0)
                 result["pbrMetallicRoughness"] = pbr
+            fold = prim.GetCustomDataByKey(FOLD_KEY) if prim.HasCustomDataKey(FOLD_KEY) else 0.0
             anisotropy = {}
-            for name in ("anisotropyStrength", "anisotropyRotation"):
-                use = input_source(node, name)
-                if use.value is not None:
-                    anisotropy[name] = use.value
+            strength = input_source(node, "anisotropyStrength")
+            if strength.value is not None:
+                anisotropy["anisotropyStrength"] = strength.value
+            rotation = input_source(node, "anisotropyRotation", forward=lambda kept: kept + fold)
+            if rotation.value is not None:
+                value = rotation.value
+                if fold and not kept_exactly(rotation.attribute, lambda kept: kept + fold):
+                    value = shortest_float32(value - fold)     # hand-edited: undo the fold on the stored value
+                if value != 0.0 or "anisotropyRotation" in json.loads(kept_anisotropy or "{}"):
+                    anisotropy["anisotropyRotation"] = value
             if kept_anisotropy is not None:
                 anisotropy = {**json.loads(kept_anisotropy), **anisotropy}
+            texture = self.anisotropy_texture(input_source(node, "anisotropyTexture"), bool(fold))
+            if texture is not None:
+                anisotropy["anisotropyTexture"] = texture
             if anisotropy:
                 extensions[KHR_MATERIALS_ANISOTROPY] = anisotropy
         elif kept_anisotropy is not None:
-            extensions[KHR_MATERIALS_ANISOTROPY] = json.loads(kept_anisotropy)
+            anisotropy = json.loads(kept_anisotropy)
+            child = prim.GetChild(ANISOTROPY_PRIM)
+            if child:
+                from pxr import UsdShade
+
+                texture = self.anisotropy_texture(InputSource(shader=UsdShade.Shader(child), channel="rgb"),
+                                                  prim.HasCustomDataKey(FOLD_KEY))
+                if texture is not None:
+                    anisotropy["anisotropyTexture"] = texture
+            extensions[KHR_MATERIALS_ANISOTROPY] = anisotropy
         if "emissiveStrength" in result:
             extensions[KHR_MATERIALS_EMISSIVE_STRENGTH] = {"emissiveStrength": result.pop("emissiveStrength")}
         if extensions:
             result["extensions"] = extensions
         return result
+
+    def anisotropy_texture(self, use: InputSource, folded: bool) -> dict | None:
+        """The KHR anisotropyTexture textureInfo behind ``use`` (spec §5.2), or None."""
+        if use.shader is None:
+            return None
+        info = self.texture_info(use, "anisotropyTexture")
+        if info is None:
+            return None
+        expected = (FOLDED_SCALE, FOLDED_BIAS) if folded else (ANISOTROPY_SCALE, ANISOTROPY_BIAS)
+        for name, value in zip(("scale", "bias"), expected):
+            stored = input_source(use.shader, name).value
+            if stored is not None and tuple(stored) != value:
+                self.warn(f"<{use.shader.GetPath()}>.inputs:{name}: {tuple(stored)} is not {value}; glTF decodes "
+                          "anisotropyTexture as (2r - 1, 2g - 1, b) (spec §5.2)")
+        if use.channel != "rgb":
+            self.warn(f"<{use.shader.GetPath()}>: anisotropyTexture is read through outputs:{use.channel}, not rgb")
+        return info
 
     def base_color(self, surface, preview, pbr: dict, result: dict) -> None:
         """baseColorFactor/Texture; alpha and alphaMode from the preview's opacity and opacityThreshold."""
@@ -678,6 +738,39 @@ class NetworkReader:
                           "scratch map as 2c − 1 (spec eq. (16))")
         if scratch.channel != "rgb":
             self.warn(f"<{texture.GetPath()}>: the scratch map is read through outputs:{scratch.channel}, not rgb")
+
+
+def kept_exactly(attribute, forward) -> bool:
+    """Whether ``attribute``'s kept glTF number, mapped by ``forward``, is what it stores (see get_exact)."""
+    import numpy as np
+
+    if attribute is None or not attribute.HasCustomDataKey(EXACT_KEY):
+        return False
+    return bool(np.array_equal(as_float32(forward(float(attribute.GetCustomDataByKey(EXACT_KEY)))),
+                               as_float32(attribute.Get())))
+
+
+def constant_direction(decoded) -> float | None:
+    """The angle atan2(2g − 1, 2r − 1) when every texel of the material's anisotropyTexture has the
+    same (r, g) codes, else None (also without a decoded material or texture)."""
+    import math
+
+    import numpy as np
+
+    texture = getattr(getattr(decoded, "anisotropy", None), "texture", None)
+    if texture is None:
+        return None
+    image = texture.texture.image
+    if image.ndim != 3 or image.shape[2] < 3:
+        return None
+    rg = image[..., :2].reshape(-1, 2)
+    if not np.all(rg == rg[0]):
+        return None
+    top = 65535.0 if image.dtype == np.uint16 else 255.0
+    x, y = (2.0 * float(c) / top - 1.0 for c in rg[0])
+    if x == 0.0 and y == 0.0:
+        return None          # a zero direction means the tangent (viewer and spec): nothing to fold
+    return math.atan2(y, x)
 
 
 def read_material(material, table: TextureTable, *, double_sided: bool = False, warn) -> dict:

@@ -188,7 +188,6 @@ def test_lights_map_lux_and_candela_to_usdlux(featured_stage):
 def test_what_is_not_converted_is_named_in_a_warning(tmp_path):
     builder = featured_builder()
     builder.json["materials"][0]["extensions"][EXTENSION]["futureProperty"] = 1
-    builder.json["materials"][2]["extensions"]["KHR_materials_anisotropy"]["anisotropyTexture"] = {"index": 0}
     builder.json["materials"][1]["extensions"]["KHR_materials_clearcoat"] = {"clearcoatFactor": 1.0}
     builder.use_extension("KHR_materials_clearcoat")
     builder.json["nodes"][0]["extras"] = {"note": 1}
@@ -197,7 +196,6 @@ def test_what_is_not_converted_is_named_in_a_warning(tmp_path):
     warnings = convert(source, tmp_path / "extra.usda")
     text = "\n".join(warnings)
     for expected in ("/materials/0: EXT_materials_scratched_anisotropy property 'futureProperty' is not a node input",
-                     "/materials/2: KHR_materials_anisotropy anisotropyTexture is not converted",
                      "/materials/1: extension KHR_materials_clearcoat is not converted",
                      "/nodes/0: extras of nodes, meshes and materials are not converted",
                      "/scenes: only the scene drawn is converted"):

@@ -44,6 +44,8 @@ CONTRACT_INPUTS = {
     "emissiveColor": (T.Color3f, "color", (0.0, 0.0, 0.0)),
     "anisotropyStrength": (T.Float, "float", 0.0),
     "anisotropyRotation": (T.Float, "float", 0.0),
+    # Spec §5.2: KHR anisotropyTexture decoded (2r − 1, 2g − 1, b); unconnected = direction +x, strength 1.
+    "anisotropyTexture": (T.Float3, "float", (1.0, 0.0, 1.0)),
 }
 CONTRACT_OPTIONS = {
     "distribution": ["ashikhmin-shirley", "ward", "ggx"],
