@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+import os
 import sys
 import time
 from dataclasses import dataclass, replace
@@ -20,6 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from burnish.errors import UsageError
+
+from burnish.tools.validate import USD_SUFFIXES
 
 from .render_cli import DEFORMATIONS, TECHNIQUES, TONEMAPS, load_scene
 
@@ -35,9 +38,11 @@ TEXT_HEIGHT = 16.0     # pixels
 
 EPILOG = """\
 examples:
-  burnish view samples/fig13.gltf
-  burnish view samples/fig13.gltf --env samples/studio.hdr --samples 32
-  burnish view scene.glb --frames 10 --keys TS --screenshot-dir /tmp     scripted: press T, then S
+  burnish view samples/fig13-ashikhmin-shirley-object.gltf
+  burnish view samples/fig13-ashikhmin-shirley-object.gltf --env samples/environments/studio.exr --samples 32
+  burnish view samples/usd/fig12-scratched-plate-point-light.usdc           a USD stage
+  xvfb-run -a burnish view samples/rotation-test.gltf --frames 10 --keys TS --screenshot-dir .
+      without a display: scripted, press T then S (screenshots never overwrite: NAME-TECHNIQUE-DEFORMATION-NNNN.png)
 
 controls:
   left-drag orbit, right/middle-drag or shift+left-drag pan, wheel zoom
@@ -51,7 +56,7 @@ def register(subparsers) -> None:
         "view", help="interactive viewer window (orbit, techniques, screenshots)",
         description="Open a window on a glTF asset, rendered with the reference viewer's shaders.",
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("asset", metavar="ASSET", help="a .gltf or .glb file")
+    parser.add_argument("asset", metavar="ASSET", help="a .gltf, .glb or USD (.usda, .usdc, .usd, .usdz) file")
     parser.add_argument("--size", nargs=2, type=int, metavar=("W", "H"), default=(960, 720),
                         help="window size (default 960 720)")
     parser.add_argument("--env", metavar="FILE|none", default="none", help="equirect .hdr/.exr, or none")
@@ -62,7 +67,8 @@ def register(subparsers) -> None:
     parser.add_argument("--technique", choices=TECHNIQUES, default="mdf")
     parser.add_argument("--exposure", type=float, default=0.0, metavar="EV")
     parser.add_argument("--tonemap", choices=TONEMAPS, default="pbr-neutral")
-    parser.add_argument("--screenshot-dir", default=".", metavar="DIR", help="where S writes PNGs (default .)")
+    parser.add_argument("--screenshot-dir", default=".", metavar="DIR",
+                        help="where S writes PNGs, ASSET-TECHNIQUE-DEFORMATION-NNNN.png, never overwriting (default .)")
     parser.add_argument("--frames", type=int, default=None, metavar="N",
                         help="close after N frames (for scripted checks)")
     parser.add_argument("--keys", default="", metavar="KEYS",
@@ -135,8 +141,9 @@ def _check(args) -> None:
     if not Path(args.screenshot_dir).is_dir():
         raise UsageError(f"--screenshot-dir {args.screenshot_dir}: folder does not exist")
     asset = Path(args.asset)
-    if asset.suffix.lower() not in (".gltf", ".glb"):
-        raise UsageError(f"{args.asset}: not a glTF asset (expected .gltf or .glb)")
+    if asset.suffix.lower() not in (".gltf", ".glb", *USD_SUFFIXES):
+        raise UsageError(f"{args.asset}: not a glTF asset or USD stage (expected .gltf, .glb, "
+                         f"{', '.join(USD_SUFFIXES)})")
     if not asset.is_file():
         raise UsageError(f"{args.asset}: file not found")
     for name in ("env_rotation", "env_intensity", "exposure"):
@@ -144,8 +151,31 @@ def _check(args) -> None:
             raise UsageError(f"--{name.replace('_', '-')} must be a finite number")
 
 
+NO_DISPLAY = ("burnish view needs a display{why}: run it as xvfb-run -a burnish view {asset} ..., "
+              "or render still images with burnish render {asset} -o out.png")
+
+
+def _has_display() -> bool:
+    """A window system to open a window on (X11 or Wayland; other platforms always have one)."""
+    if not sys.platform.startswith("linux"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def screenshot_path(folder: Path, asset: str, settings) -> Path:
+    """``ASSET-TECHNIQUE-DEFORMATION-NNNN.png`` with the first NNNN not taken in ``folder``."""
+    deformation = settings.deformation or "material"
+    stem = f"{Path(asset).stem}-{settings.technique}-{deformation}"
+    number = 1
+    while (path := folder / f"{stem}-{number:04d}.png").exists():
+        number += 1
+    return path
+
+
 def run(args: argparse.Namespace) -> int:
     _check(args)
+    if not _has_display():
+        raise UsageError(NO_DISPLAY.format(why=" (DISPLAY is not set)", asset=args.asset))
     scene = load_scene(args.asset, args.env, args.env_rotation, args.env_intensity)
     for warning in scene.warnings:
         print(f"burnish view: warning: {warning}", file=sys.stderr)
@@ -161,7 +191,8 @@ def run(args: argparse.Namespace) -> int:
         moderngl_window.run_window_config(window_class, args=["--window", "pyglet"])
     except Exception as error:  # noqa: BLE001 - a display or driver problem, not a bug to trace
         if "display" in str(error).lower() or "context" in str(error).lower():
-            raise UsageError(f"cannot open a window ({error}); is DISPLAY set? (headless: xvfb-run -a burnish view ...)") from error
+            first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+            raise UsageError(NO_DISPLAY.format(why=f" ({first})", asset=args.asset)) from None
         raise
     return 0
 
@@ -280,7 +311,7 @@ def _window_class():
                 self.screenshot_requested = False
                 self.screenshots += 1
                 pixels = np.frombuffer(self.wnd.fbo.read(components=3, alignment=1), np.uint8).reshape(h, w, 3)[::-1]
-                path = Path(self.options.screenshot_dir) / f"burnish-view-{self.screenshots:04d}.png"
+                path = screenshot_path(Path(self.options.screenshot_dir), self.options.asset, self.settings)
                 write_display_png(path, pixels)
                 print(f"wrote {path}")
             self.frame += 1
