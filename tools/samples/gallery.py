@@ -3,8 +3,10 @@
 For each sample in ``samples/index.json`` and each of its views (camera, environment,
 lights on or off), the viewer renders the spec's technique (``mdf``) next to the paper's
 naive baseline (``normal-map``). The result is one PNG per view and technique, a contact
-sheet per sample (baseline on the left, MDF on the right), and ``index.html`` that shows
-them with each sample's description.
+sheet per sample (baseline on the left, MDF on the right), and ``index.html``: an index of the
+samples at the top, then each view with its description and the two images side by side, each
+labelled ("naive normal mapping", "MDF deformation"); a click enlarges an image (CSS only, no
+script); a click on the enlarged image, or the browser's back, closes it.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from burnish.errors import UsageError
 
 SAMPLES = Path(__file__).resolve().parents[2] / "samples"
 TECHNIQUES = ("normal-map", "mdf")
+LABELS = {"normal-map": "naive normal mapping", "mdf": "MDF deformation"}
 #: Environment samples per pixel in the gallery: enough for the studio's small bright
 #: source to look clean at gallery sizes (the viewer's default is 128).
 GALLERY_ENV_SAMPLES = 64
@@ -89,25 +92,51 @@ def render_gallery(out: Path, only=None, size_scale: float = 1.0, progress=True,
             write_display_png(out / f"{name}-{technique}.png", image)
         gap = np.full((height, 4, 3), 255, dtype=np.uint8)
         write_display_png(out / f"{name}.png", np.concatenate((images[0], gap, images[1]), axis=1))
-        entries.append((sample, view, f"{name}.png"))
+        entries.append((sample, view, name))
     seconds = time.perf_counter() - start
     (out / "index.html").write_text(_page(entries, seconds), encoding="utf-8")
     return len(entries), seconds
 
 
+STYLE = (
+    "body{font:14px sans-serif;margin:2em;background:#222;color:#ddd}a{color:#9cf}"
+    "nav ol{columns:2;margin:0 0 2em}section{margin:0 0 2.5em}h2{font-size:16px;margin:0 0 .3em}"
+    ".pair{display:flex;gap:8px;flex-wrap:wrap}.shot{position:relative;margin:0}"
+    ".shot img{display:block;image-rendering:pixelated;max-width:100%;cursor:zoom-in}"
+    ".label{position:absolute;left:6px;top:6px;padding:2px 6px;background:rgba(0,0,0,.7);color:#fff;"
+    "font-size:12px;font-weight:bold;pointer-events:none}"
+    ".zoom{display:none}.zoom:target{display:flex;position:fixed;inset:0;background:rgba(0,0,0,.92);"
+    "align-items:center;justify-content:center;flex-direction:column;cursor:zoom-out;z-index:1}"
+    ".zoom img{image-rendering:pixelated;max-width:96vw;max-height:90vh;min-width:60vw;object-fit:contain}"
+    ".zoom span{color:#fff;font-weight:bold;margin-top:.5em}")
+
+
 def _page(entries, seconds: float) -> str:
-    rows = []
-    for sample, view, image in entries:
+    """The gallery page: index, then per view both techniques, labelled and click-to-enlarge."""
+    links, sections = [], []
+    for sample, view, name in entries:
         env = view.get("environment") or "punctual lights only"
-        caption = (f"<b>{html.escape(sample['name'])}</b> ({html.escape(sample.get('figure') or sample['group'])}) — "
-                   f"{html.escape(sample['shows'])}<br><small>camera {view.get('camera', 0)}, "
-                   f"{html.escape(env)}; left: naive normal mapping (paper eq. 2), right: MDF deformation (spec)</small>")
-        rows.append(f'<figure><img src="{html.escape(image)}"><figcaption>{caption}</figcaption></figure>')
+        anchor = html.escape(name)
+        links.append(f'<li><a href="#{anchor}">{html.escape(sample["name"])}</a> '
+                     f'<small>({html.escape(env)})</small></li>')
+        shots, zooms = [], []
+        for technique in TECHNIQUES:
+            image, label, zoom = html.escape(f"{name}-{technique}.png"), LABELS[technique], f"{anchor}-{technique}"
+            shots.append(f'<figure class=shot><a href="#{zoom}"><img src="{image}" alt="{label}"></a>'
+                         f'<span class=label>{label}</span></figure>')
+            zooms.append(f'<a class=zoom id="{zoom}" href="#{anchor}"><img src="{image}" alt="{label}">'
+                         f'<span>{html.escape(sample["name"])}: {label}</span></a>')
+        sections.append(
+            f'<section id="{anchor}"><h2>{html.escape(sample["name"])} '
+            f'<small>({html.escape(sample.get("figure") or sample["group"])})</small></h2>'
+            f'<p>{html.escape(sample["shows"])}<br><small>camera {view.get("camera", 0)}, {html.escape(env)}; '
+            f'contact sheet: <a href="{anchor}.png">{anchor}.png</a></small></p>'
+            f'<div class=pair>{"".join(shots)}</div>{"".join(zooms)}</section>')
     return ("<!doctype html><meta charset=utf-8><title>burnish samples</title>"
-            "<style>body{font:14px sans-serif;margin:2em;background:#222;color:#ddd}"
-            "figure{margin:0 0 2em}img{image-rendering:pixelated;max-width:100%}</style>"
-            f"<h1>burnish samples through the reference viewer</h1><p>{len(entries)} views, "
-            f"rendered in {seconds:.1f} s.</p>" + "\n".join(rows))
+            f"<style>{STYLE}</style><h1>burnish samples through the reference viewer</h1>"
+            f"<p>{len(entries)} views, rendered in {seconds:.1f} s. Left: naive normal mapping (the paper's "
+            "baseline, spec eq. (30)); right: MDF deformation (the spec). Click an image to enlarge it.</p>"
+            f"<nav><h2>Index</h2><ol>{''.join(links)}</ol></nav>" + "\n".join(sections))
 
 
 def run_render(args) -> int:
