@@ -17,6 +17,7 @@ import json
 import shutil
 import struct
 from pathlib import Path
+from urllib.parse import unquote
 
 import numpy as np
 
@@ -224,7 +225,7 @@ class Asset:
                     path = resolve_path(uri, source)
                 except UriError as error:
                     raise UsageError(f"{self.path}: /{name}/{index}/uri: {error}") from None
-                target = folder / path.relative_to(source.resolve())
+                target = folder / unquote(uri)            # the same relative place beside the output
                 target.parent.mkdir(parents=True, exist_ok=True)
                 shutil.copyfile(path, target)
                 copied.append(target)

@@ -11,7 +11,8 @@ examples:
   burnish material set samples/fig03-exponents.gltf -o out/fig03.gltf --material 0 --exponents 50 400
   burnish material set samples/khr-anisotropy-scratches.glb -o out/lamp.glb --all-metallic \\
       --distribution ggx --scratch-preset directional --scratch-size 256 --texels-per-metre 2000
-  burnish material import mesh.obj -o out/mesh.gltf --scratch-preset brushed --scratches-per-metre 400
+  burnish material import samples/khr-anisotropy-scratches.glb -o out/imported.gltf --uv box \\
+      --scratch-preset brushed --scratches-per-metre 400      any mesh trimesh reads (OBJ, PLY, STL, GLB, ...)
 
 `set` and `import` check the result with `burnish validate` and exit 1 if it has errors.
 """
@@ -35,7 +36,7 @@ tangents and one metallic material carrying the extension, set as for `burnish m
 TANGENTS_EPILOG = """\
 examples:
   burnish tangents samples/fig03-exponents.gltf -o out/fig03-tangents.gltf       no change: it has TANGENT
-  burnish tangents mesh.glb -o out/mesh-tangents.glb --all
+  burnish tangents samples/invalid/missing-tangent.gltf -o out/fixed.gltf     the fix validate names
 """
 
 

@@ -38,11 +38,11 @@ argument (then nothing is checked).
 
 EPILOG = """\
 examples:
-  burnish validate scene.gltf scene.glb
-  burnish validate scene.usda                   a USD stage using the extension's Sdr node
+  burnish validate samples/fig03-exponents.gltf samples/khr-anisotropy-scratches.glb
+  burnish validate samples/usd/fig03-exponents.usdc    a USD stage using the extension's Sdr node
   burnish validate schema/examples/valid/*.json
-  burnish validate --as extension ext.json     read ext.json as one extension object
-  burnish validate --json *.gltf               results as a JSON list of
+  burnish validate --as extension schema/examples/valid/defaults.json   read the file as one extension object
+  burnish validate --json samples/*.gltf               results as a JSON list of
                                                {severity, file, pointer, message}
 """
 

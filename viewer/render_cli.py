@@ -23,10 +23,10 @@ examples:
       the asset's first camera (or an automatic one), its lights, 512x512 PNG
   burnish render samples/fig13-ashikhmin-shirley-object.gltf -o out.exr --env samples/environments/studio.exr
       linear float32 EXR (RGB radiance, A = coverage) lit by an environment too
-  burnish render scene.glb -o cmp.png --technique normal-map --orbit 30 20 3.5
+  burnish render samples/khr-anisotropy-scratches.glb -o cmp.png --technique normal-map --orbit 30 20 3.5
       the paper's naive baseline, camera orbiting the scene's centre (yaw 30°, pitch 20°, 3.5 m)
-  burnish render scene.glb -o hi.png --size 1920 1080 --supersample 2 --exposure -1 --tonemap clamp
-  burnish render scene.usda -o usd.png
+  burnish render samples/khr-anisotropy-scratches.glb -o hi.png --size 1920 1080 --supersample 2 --exposure -1 --tonemap clamp
+  burnish render samples/usd/fig12-scratched-plate-point-light.usdc -o usd.png
       a USD stage (converted with `burnish convert`), through the same scene model
 
 notes:

@@ -17,7 +17,7 @@ from the front. No shadows. The result does not depend on --workers.
 
 examples:
   burnish reference render samples/fig12-scratched-plate-point-light.gltf -o out/plate.exr
-  burnish reference render quad.glb -o quad.exr --size 64 64 --supersample 2
+  burnish reference render samples/rotation-test.gltf -o rotation.exr --size 64 64 --supersample 2
   burnish reference render samples/fig03-exponents.gltf -o fig03.exr --env samples/environments/studio.exr \\
       --env-rotation 90 --env-intensity 0.5 --spp 256 --preview fig03.png
   burnish reference render samples/usd/fig03-exponents.usdc -o fig03-usd.exr   (a USD stage)
