@@ -76,6 +76,9 @@ def register(subparsers) -> None:
     imports.add_argument("--name", default="scratched-metal", help="material name (default scratched-metal)")
     imports.add_argument("--base-color", type=float, nargs=3, default=(0.9, 0.9, 0.9), metavar=("R", "G", "B"),
                          help="linear base colour (default 0.9 0.9 0.9)")
+    imports.add_argument("--roughness", type=float, default=0.4, metavar="R",
+                         help="core roughnessFactor (default 0.4): ggx reads it; ashikhmin-shirley and ward get "
+                              "the eq. (29) fallback instead")
     _extension_arguments(imports)
     imports.set_defaults(func=run_import)
 
@@ -110,6 +113,11 @@ def _extension_arguments(parser) -> None:
     scratch.add_argument("--scratch-seed", type=int, default=0, metavar="S", help="generator seed (default 0)")
     scratch.add_argument("--scratch-scale", type=float, metavar="S", help="scratchTexture.scale (default 1)")
     scratch.add_argument("--texcoord", type=int, metavar="N", help="scratchTexture.texCoord (default 0)")
+    khr = parser.add_argument_group("KHR_materials_anisotropy (read by distribution ggx)")
+    khr.add_argument("--anisotropy-strength", type=float, metavar="S", help="anisotropyStrength, 0..1")
+    khr.add_argument("--anisotropy-rotation", type=float, metavar="RAD", help="anisotropyRotation, radians CCW")
+    khr.add_argument("--anisotropy-texture", metavar="PNG",
+                     help="anisotropyTexture: linear RGB, rg = direction (2c - 1), b = strength factor")
     density = scratch.add_mutually_exclusive_group()
     density.add_argument("--texels-per-metre", type=float, metavar="R",
                          help="size the map to R texels per metre of surface (writes KHR_texture_transform)")
@@ -145,6 +153,9 @@ def _finish(asset, materials, args, notes: list[str]) -> int:
     from .validate import has_errors, validate_path
 
     notes += material_edit.ensure_tangents(asset, materials)
+    notes += material_edit.apply_anisotropy(
+        asset, materials, strength=args.anisotropy_strength, rotation=args.anisotropy_rotation,
+        texture=material_edit.ScratchMap.from_file(args.anisotropy_texture) if args.anisotropy_texture else None)
     notes += material_edit.apply_extension(
         asset, materials, _properties(args), scratch=_scratch(args), scratch_scale=args.scratch_scale,
         texcoord=args.texcoord, texels_per_metre=args.texels_per_metre,
@@ -189,7 +200,7 @@ def run_import(args) -> int:
     from .mesh_import import mesh_asset
 
     asset, notes = mesh_asset(args.mesh, uv=args.uv, scale=args.unit_scale, name=args.name,
-                              base_color=args.base_color, out=Path(args.output))
+                              base_color=args.base_color, roughness=args.roughness, out=Path(args.output))
     return _finish(asset, [0], args, notes)
 
 

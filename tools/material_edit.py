@@ -9,6 +9,8 @@ What an author needs and what each function does:
   through :mod:`burnish.tools.samples.mikktspace`); ``burnish tangents`` is this alone.
 * :func:`uv_scale` measures metres of surface per UV unit of a material's primitives
   (√(Σ world triangle area / Σ UV triangle area), node transforms applied; glTF units are metres).
+* :func:`apply_anisotropy` adds KHR_materials_anisotropy (strength, rotation, direction texture),
+  which the extension's ``ggx`` distribution reads.
 * :func:`apply_extension` adds or updates the extension object, attaches a scratch map,
   sizes it by KHR_texture_transform from a physical density, writes the eq. (29) fallback
   roughness (:func:`burnish.conformance.model.brdf.fallback_roughness`) and ``extensionsUsed``.
@@ -37,7 +39,7 @@ import numpy as np
 
 from burnish.errors import UsageError
 from burnish.tools.gltf_asset import ELEMENT_ARRAY_BUFFER, Asset
-from burnish.tools.validate import EXTENSION, KHR_TEXTURE_TRANSFORM, validate_extension_object
+from burnish.tools.validate import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM, validate_extension_object
 
 # A material counts as metallic for --all-metallic when its metallicFactor (glTF default 1)
 # is at least this: the glTF metal/dielectric split is binary, authored values sit at 0 or 1.
@@ -396,6 +398,39 @@ def texture_scale(metres_per_uv: float, scratch: ScratchMap, *, texels_per_metre
     return (s, s * scratch.width / scratch.height)
 
 
+def _add_texture(asset: Asset, image: ScratchMap) -> int:
+    """A new texture (trilinear, repeating sampler) for a PNG; returns its index."""
+    sampler = {"magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR, "wrapS": REPEAT, "wrapT": REPEAT}
+    samplers = asset.array("samplers")
+    if sampler not in samplers:
+        samplers.append(sampler)
+    textures = asset.array("textures")
+    textures.append({"sampler": samplers.index(sampler), "source": asset.add_image(image.png, image.name),
+                     "name": image.name})
+    return len(textures) - 1
+
+
+def apply_anisotropy(asset: Asset, materials: list[int], *, strength: float | None = None,
+                     rotation: float | None = None, texture: ScratchMap | None = None) -> list[str]:
+    """Add or update KHR_materials_anisotropy (what the ``ggx`` distribution reads) on ``materials``."""
+    if strength is None and rotation is None and texture is None:
+        return []
+    if strength is not None and not 0 <= strength <= 1:
+        raise UsageError(f"--anisotropy-strength {strength} is outside 0 … 1 (KHR_materials_anisotropy)")
+    index = _add_texture(asset, texture) if texture is not None else None
+    for material in materials:
+        anisotropy = asset.json["materials"][material].setdefault("extensions", {}).setdefault(
+            KHR_MATERIALS_ANISOTROPY, {})
+        if strength is not None:
+            anisotropy["anisotropyStrength"] = strength
+        if rotation is not None:
+            anisotropy["anisotropyRotation"] = rotation
+        if index is not None:
+            anisotropy["anisotropyTexture"] = {"index": index}
+    asset.use_extension(KHR_MATERIALS_ANISOTROPY)
+    return [f"materials {', '.join(map(str, materials))}: {KHR_MATERIALS_ANISOTROPY} set (read by distribution ggx)"]
+
+
 def apply_extension(asset: Asset, materials: list[int], properties: dict, *, scratch: ScratchMap | None = None,
                     scratch_scale: float | None = None, texcoord: int | None = None,
                     texels_per_metre: float | None = None, scratches_per_metre: float | None = None) -> list[str]:
@@ -406,17 +441,7 @@ def apply_extension(asset: Asset, materials: list[int], properties: dict, *, scr
     checked against the schema before anything is written (UsageError with every problem).
     """
     notes = []
-    texture = None
-    if scratch is not None:
-        sampler = {"magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR, "wrapS": REPEAT, "wrapT": REPEAT}
-        samplers = asset.array("samplers")
-        sampler_index = samplers.index(sampler) if sampler in samplers else len(samplers)
-        if sampler_index == len(samplers):
-            samplers.append(sampler)
-        image = asset.add_image(scratch.png, scratch.name)
-        textures = asset.array("textures")
-        textures.append({"sampler": sampler_index, "source": image, "name": scratch.name})
-        texture = len(textures) - 1
+    texture = _add_texture(asset, scratch) if scratch is not None else None
     for index in materials:
         material = asset.json["materials"][index]
         extensions = material.setdefault("extensions", {})

@@ -61,8 +61,12 @@ def box_uv(positions: np.ndarray, normals: np.ndarray, triangles: np.ndarray):
 
 
 def mesh_asset(path: str | Path, *, uv: str = "auto", scale: float = 1.0, name: str = "scratched-metal",
-               base_color=(0.9, 0.9, 0.9), out: Path) -> tuple[Asset, list[str]]:
-    """A new in-memory glTF (GLB when ``out`` ends in .glb) of the mesh file, with tangents and one material."""
+               base_color=(0.9, 0.9, 0.9), roughness: float = 0.4, out: Path) -> tuple[Asset, list[str]]:
+    """A new in-memory glTF (GLB when ``out`` ends in .glb) of the mesh file, with tangents and one material.
+
+    ``roughness`` is the core roughnessFactor: what ``ggx`` reads; for ashikhmin-shirley and ward
+    :func:`~burnish.tools.material_edit.apply_extension` replaces it by the eq. (29) fallback.
+    """
     from burnish.tools.samples.gltf_writer import GltfBuilder
     from burnish.tools.samples.mikktspace import with_tangents
 
@@ -82,7 +86,7 @@ def mesh_asset(path: str | Path, *, uv: str = "auto", scale: float = 1.0, name: 
     builder = GltfBuilder(stem)
     builder.asset["generator"] = "burnish material import"
     material = builder.material({"name": name, "pbrMetallicRoughness": {
-        "baseColorFactor": [*map(float, base_color), 1.0], "metallicFactor": 1.0}})
+        "baseColorFactor": [*map(float, base_color), 1.0], "metallicFactor": 1.0, "roughnessFactor": roughness}})
     builder.node(name=stem, mesh=builder.mesh(stem, [(builder.geometry(mesh), material)]))
     out = Path(out)
     if out.suffix.lower() == ".glb":

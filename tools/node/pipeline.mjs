@@ -2,6 +2,9 @@
 // EXT_materials_scratched_anisotropy registered (scratched-anisotropy.mjs). Used by
 // tools/tests/test_gltf_transform.py; also a small example of a pipeline that keeps the extension.
 //
+//   node tools/node/pipeline.mjs IN OUT [STEP ...]     one asset; STEP: prune, prune-keep-attributes,
+//                                                     dedup, resize=W,H (the scratch maps only)
+// or, many assets in one process:
 // stdin:  {"jobs": [{"input": "a.gltf", "output": "out/a.glb", "steps": ["prune", "dedup",
 //          {"resize": [64, 64], "slots": "scratchTexture"}]}, ...]}
 //         steps run in order; the output's suffix picks .gltf (JSON + .bin + images) or .glb (packed)
@@ -37,7 +40,15 @@ function transform(step) {
 
 // Our extension after the Khronos ones: its write() tidies what KHR_texture_transform wrote.
 const io = new NodeIO().setLogger(new Logger(Logger.Verbosity.WARN)).registerExtensions([...ALL_EXTENSIONS, ScratchedAnisotropyExtension]);
-const request = JSON.parse(await readStdin());
+function parseStep(word) {
+  const match = /^resize=(\d+),(\d+)$/.exec(word);
+  return match ? { resize: [Number(match[1]), Number(match[2])], slots: 'scratchNormalTexture' } : word;
+}
+
+const argv = process.argv.slice(2);
+const request = argv.length >= 2
+  ? { jobs: [{ input: argv[0], output: argv[1], steps: argv.slice(2).map(parseStep) }] }
+  : JSON.parse(await readStdin());
 const results = [];
 for (const job of request.jobs) {
   try {
@@ -51,5 +62,10 @@ for (const job of request.jobs) {
   } catch (error) {
     results.push({ output: job.output, ok: false, error: String(error && error.stack || error) });
   }
+}
+if (argv.length >= 2) {
+  const [result] = results;
+  process.stderr.write(result.ok ? `wrote ${result.output}\n` : `${result.error}\n`);
+  process.exit(result.ok ? 0 : 1);
 }
 process.stdout.write(JSON.stringify({ results }) + '\n');
