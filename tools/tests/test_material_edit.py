@@ -175,3 +175,18 @@ def test_tangents_without_seams_add_only_a_tangent_accessor(tmp_path):
         before["meshes"][0]["primitives"][0]["attributes"]
     assert after["accessors"][:len(before["accessors"])] == before["accessors"]
     assert [d for d in validate_path(out) if d.severity == "error"] == []
+
+
+@pytest.mark.parametrize("suffix", [".stl", ".ply", ".obj"])
+def test_import_reads_the_formats_trimesh_reads(tmp_path, suffix):
+    """A trimesh icosphere written as STL, PLY and OBJ becomes a valid asset with the extension."""
+    import trimesh
+
+    mesh = tmp_path / f"ball{suffix}"
+    trimesh.creation.icosphere(subdivisions=1, radius=0.05).export(mesh)
+    out = tmp_path / "ball.glb"
+    assert burnish("material", "import", mesh, "-o", out, "--exponents", "300", "30") == 0
+    asset = Asset.read(out)
+    assert asset.json["materials"][0]["extensions"][EXTENSION] == {"exponents": [300.0, 30.0]}
+    assert EXTENSION in asset.json["extensionsUsed"]
+    assert [d for d in validate_path(out)] == []
