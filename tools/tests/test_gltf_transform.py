@@ -122,3 +122,14 @@ def test_default_prune_keeps_tangents_of_scratch_mapped_primitives_only(tmp_path
     for sample, kept in ((mapped, True), (unmapped, False)):
         result = Asset.read(tmp_path / f"{sample.stem}.glb")
         assert {"TANGENT" in p["attributes"] for mesh in result.json["meshes"] for p in mesh["primitives"]} == {kept}
+
+
+def test_every_output_passes_the_khronos_validator(outputs):
+    """The Khronos glTF-Validator (one Node run for all outputs): no errors, no warnings, and only the
+    informations every asset with an unknown extension gets (khronos_validator.EXPECTED_INFOS)."""
+    from burnish.tools import khronos_validator
+
+    paths = [path for pair in outputs.values() for path in pair]
+    problems = {str(path): khronos_validator.unexpected(report)
+                for path, report in zip(paths, khronos_validator.validate(paths))}
+    assert {path: found for path, found in problems.items() if found} == {}
