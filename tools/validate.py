@@ -852,13 +852,25 @@ def validate_bytes(data: bytes, *, file: str, kind: str = "auto") -> list[Diagno
         diagnostics += decode_problems
         if document is None:
             return diagnostics
-        return diagnostics + validate_json(document, file=file, kind="glb", bin_chunk_bytes=chunks.bin_length)
+        diagnostics += validate_json(document, file=file, kind="glb", bin_chunk_bytes=chunks.bin_length)
+        glb_bin = data[chunks.bin_offset:chunks.bin_offset + chunks.bin_length] if chunks.bin_offset else None
+        return diagnostics + scratch_map_warnings(document, file=file, kind="glb", glb_bin=glb_bin,
+                                                  diagnostics=diagnostics)
     document, diagnostics = decode_json(data, file)
     if document is None:
         return diagnostics
     if kind == "auto":
         kind = detect_kind(path, data, document)
-    return diagnostics + validate_json(document, file=file, kind=kind)
+    diagnostics += validate_json(document, file=file, kind=kind)
+    return diagnostics + scratch_map_warnings(document, file=file, kind=kind, diagnostics=diagnostics)
+
+
+def scratch_map_warnings(document, **context) -> list[Diagnostic]:
+    """The scratch maps' pixels checked (burnish.tools.validate_traps); here, not in validate_json,
+    so that the loader, which decodes them anyway, does not decode them twice."""
+    from burnish.tools.validate_traps import scratch_map_warnings as check
+
+    return check(document, **context)
 
 
 def validate_path(path: Path | str, *, kind: str = "auto") -> list[Diagnostic]:

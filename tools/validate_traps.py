@@ -16,7 +16,9 @@ adds or sharpens:
 * a **warning** when a material has KHR_materials_anisotropy and the extension with a
   distribution other than ``ggx`` (the default is ashikhmin-shirley, which ignores it);
 * a **warning** when a scratch map does not decode to unit-length normals with z > 0 (a colour
-  photo or an sRGB bump map used by mistake).
+  photo or an sRGB bump map used by mistake): :func:`scratch_map_warnings`, which
+  ``validate_bytes`` calls (the loader, which validates with ``validate_json`` and decodes the
+  images itself, does not pay for decoding them twice).
 """
 
 from __future__ import annotations
@@ -55,9 +57,17 @@ def refine(document, *, file: str, kind: str, diagnostics: list[Diagnostic], glb
         diagnostics += _near_miss_extensions(document, file)
         diagnostics += _renderer_rules(document, file, glb=kind == "glb")
         diagnostics += _anisotropy_distribution(document, file)
-        if not any(d.severity == ERROR for d in diagnostics):
-            diagnostics += _scratch_maps_decode(document, file, glb=kind == "glb")
     return list(dict.fromkeys(diagnostics))
+
+
+def scratch_map_warnings(document, *, file: str, kind: str, diagnostics: list[Diagnostic],
+                         glb_bin: bytes | None = None) -> list[Diagnostic]:
+    """Warnings for scratch maps that are no normal maps; nothing when the asset has errors already
+    (an image that cannot be found or decoded is the loader's to report)."""
+    if kind not in ("gltf", "glb") or not isinstance(document, dict) or \
+            any(d.severity == ERROR for d in diagnostics):
+        return []
+    return _scratch_maps_decode(document, file, glb_bin=glb_bin, glb=kind == "glb")
 
 
 # ----------------------------------------------------------------- names
@@ -230,7 +240,7 @@ def _anisotropy_distribution(document: dict, file: str) -> list[Diagnostic]:
 # ----------------------------------------------------------------- scratch-map contents
 
 
-def _scratch_maps_decode(document: dict, file: str, *, glb: bool) -> list[Diagnostic]:
+def _scratch_maps_decode(document: dict, file: str, *, glb_bin: bytes | None, glb: bool) -> list[Diagnostic]:
     """Decode each scratch map once; warn when it does not look like a tangent-space normal map."""
     from burnish.scene.accessors import Buffers
     from burnish.scene.errors import SceneError
@@ -243,7 +253,6 @@ def _scratch_maps_decode(document: dict, file: str, *, glb: bool) -> list[Diagno
             users.setdefault(info["index"], f"/materials/{index}/extensions/{EXTENSION}/scratchTexture/index")
     if not users:
         return []
-    glb_bin = _glb_bin(file) if glb else None
     if glb and glb_bin is None:
         return []
     from burnish.scene.document import Document
@@ -278,16 +287,3 @@ def normal_map_statistics(image: np.ndarray) -> tuple[float, float]:
     squared = np.einsum("...i,...i->...", n, n)
     invalid = (squared < 0.25) | (n[..., 2] <= 0.0)
     return float(invalid.mean()), float(np.median(np.abs(np.sqrt(squared) - 1.0)))
-
-
-def _glb_bin(file: str) -> bytes | None:
-    from burnish.tools.validate import GlbError, parse_glb
-
-    try:
-        data = Path(file).read_bytes()
-        chunks = parse_glb(data)
-    except (OSError, GlbError):
-        return None
-    if chunks.bin_offset is None:
-        return None
-    return data[chunks.bin_offset:chunks.bin_offset + chunks.bin_length]
