@@ -31,6 +31,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 
+from burnish.scene.limits import reduce_angle
 from burnish.tools.usd_conventions import (EXACT_KEY, JSON_KEY, as_float32, fallback_roughness, get_exact,
                                            khr_to_transform2d, set_exact, shortest_float32, st_name, texcoord_of,
                                            transform2d_to_khr)
@@ -147,7 +148,7 @@ class _Network:
         shader = UsdShade.Shader.Define(self.stage, self.path.AppendChild(f"{slot}Transform"))
         shader.SetShaderId(TRANSFORM_2D)
         translation, degrees, scale = khr_to_transform2d(transform.get("offset", (0.0, 0.0)),
-                                                         transform.get("rotation", 0.0),
+                                                         reduce_angle(transform.get("rotation", 0.0)),
                                                          transform.get("scale", (1.0, 1.0)))
         shader.CreateInput("in", T.Float2).ConnectToSource(source)
         shader.CreateInput("translation", T.Float2).Set(Gf.Vec2f(*translation))
@@ -306,8 +307,10 @@ def write_material(stage, path, material: dict, *, image_asset, document: dict, 
             attribute.Set(value)
         elif isinstance(value, list):
             set_exact(attribute, Gf.Vec2f(*value), value)
+        elif key == "rotation":   # float32 input: the same angle in [−π, π] (2^64 rad does not fit)
+            set_exact(attribute, reduce_angle(value), value)
         else:
-            set_exact(attribute, value, value)
+            set_exact(attribute, float(value), value)
     for unknown in sorted(set(scratched) - KNOWN_EXTENSION_PROPERTIES):
         warn(f"{EXTENSION} property {unknown!r} is not a node input and is not converted")
     info = scratched.get("scratchTexture")
@@ -324,8 +327,9 @@ def write_material(stage, path, material: dict, *, image_asset, document: dict, 
             set_exact(node.CreateInput("anisotropyStrength", types["anisotropyStrength"]), value, value)
         if "anisotropyRotation" in anisotropy or fold is not None:
             value = anisotropy.get("anisotropyRotation", 0.0)
-            set_exact(node.CreateInput("anisotropyRotation", types["anisotropyRotation"]), value + (fold or 0.0),
-                      value)
+            # float32 input: the same angle in [−π, π]; the glTF number stays exact in customData.
+            set_exact(node.CreateInput("anisotropyRotation", types["anisotropyRotation"]),
+                      reduce_angle(value + (fold or 0.0)), value)
         if anisotropy_texture is not None:
             node.CreateInput("anisotropyTexture", types["anisotropyTexture"]).ConnectToSource(
                 anisotropy_texture.GetOutput("rgb"))
@@ -554,10 +558,13 @@ class NetworkReader:
             strength = input_source(node, "anisotropyStrength")
             if strength.value is not None:
                 anisotropy["anisotropyStrength"] = strength.value
-            rotation = input_source(node, "anisotropyRotation", forward=lambda kept: kept + fold)
+            def folded(kept):
+                return reduce_angle(kept + fold)
+
+            rotation = input_source(node, "anisotropyRotation", forward=folded)
             if rotation.value is not None:
                 value = rotation.value
-                if fold and not kept_exactly(rotation.attribute, lambda kept: kept + fold):
+                if fold and not kept_exactly(rotation.attribute, folded):
                     value = shortest_float32(value - fold)     # hand-edited: undo the fold on the stored value
                 if value != 0.0 or "anisotropyRotation" in json.loads(kept_anisotropy or "{}"):
                     anisotropy["anisotropyRotation"] = value
