@@ -834,7 +834,7 @@ def validate_json(document, *, file: str, kind: str, bin_chunk_bytes: int | None
         diagnostics += validate_material(document, file=file)
     else:
         diagnostics += validate_extension_object(document, file=file)
-    from burnish.tools.validate_traps import refine  # authoring traps: near misses, renderer rules, photos
+    from burnish.tools.validate_traps import refine  # authoring traps: near misses, the renderer's rules
 
     return refine(document, file=file, kind=kind, diagnostics=diagnostics)
 
