@@ -37,7 +37,8 @@ NOT_RUN = {
     "burnish samples build": "rewrites samples/ in the repository (tools/tests/test_samples.py builds into tmp)",
     "burnish model vectors": "rewrites conformance/vectors/brdf.json (conformance/tests checks it is current)",
     "burnish conform regenerate": "rewrites conformance/references (minutes of CPU reference rendering)",
-    "burnish conform check": "judges images another engine rendered; conformance/tests/test_runner runs check",
+    "burnish conform check": "judges a full set of renders (rendering every case takes minutes); "
+                             "conformance/tests run check",
     "burnish conform run": "renders every conformance case (minutes); conformance/tests run the runner",
     "burnish bench": "a benchmark (it prints timings; the figures are the point, not a pass)",
     "burnish model energy": "minutes of numerical integration (conformance/tests test the energy table)",
@@ -52,10 +53,14 @@ def examples() -> list[str]:
 
     def walk(parser):
         lines = (parser.epilog or "").splitlines()
-        i = 0
+        i, in_examples = 0, False
         while i < len(lines):
             line = lines[i].strip()
-            if line.startswith(("burnish ", "xvfb-run ")):
+            if line.endswith("examples:"):
+                in_examples = True
+            elif not line:
+                in_examples = False       # an "examples:" block ends at the first blank line
+            elif in_examples and line.startswith(("burnish ", "xvfb-run ")):
                 while line.endswith("\\") and i + 1 < len(lines):
                     i += 1
                     line = line[:-1].rstrip() + " " + lines[i].strip()
@@ -118,14 +123,15 @@ def _run(command: str, folder: Path) -> tuple[int, str]:
         return result.returncode, result.stdout + result.stderr
     from burnish import cli
 
+    command, _, redirect = command.partition(" > ")      # `burnish … > file`: stdout into the file
     words = []
     for word in shlex.split(command)[1:]:
         words += sorted(glob.glob(word, root_dir=folder)) if any(c in word for c in "*?[") else [word]
-    out = io.StringIO()
+    out, err = io.StringIO(), io.StringIO()
     previous = Path.cwd()
     os.chdir(folder)
     try:
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(out):
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             try:
                 code = cli.main(words)
             except SystemExit as exit:          # argparse errors
@@ -133,10 +139,12 @@ def _run(command: str, folder: Path) -> tuple[int, str]:
     except Exception:                           # noqa: BLE001 - a traceback is a failed example
         import traceback
 
-        return 1, out.getvalue() + traceback.format_exc()
+        return 1, out.getvalue() + err.getvalue() + traceback.format_exc()
     finally:
         os.chdir(previous)
-    return code, out.getvalue()
+    if redirect:
+        (folder / redirect.strip()).write_text(out.getvalue(), encoding="utf-8")
+    return code, out.getvalue() + err.getvalue()
 
 
 def test_every_help_example_runs(tmp_path):
