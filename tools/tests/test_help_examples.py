@@ -32,6 +32,8 @@ from burnish.cli import build_parser
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE_TIMEOUT_S = 180
+# Examples start two spaces in; deeper lines are their descriptions (which may quote a command).
+EXAMPLE_INDENT = 2
 # Examples not run here, by their first words, with where they are covered instead.
 NOT_RUN = {
     "burnish samples build": "rewrites samples/ in the repository (tools/tests/test_samples.py builds into tmp)",
@@ -60,7 +62,8 @@ def examples() -> list[str]:
                 in_examples = True
             elif not line:
                 in_examples = False       # an "examples:" block ends at the first blank line
-            elif in_examples and line.startswith(("burnish ", "xvfb-run ")):
+            elif in_examples and line.startswith(("burnish ", "xvfb-run ")) and \
+                    len(lines[i]) - len(lines[i].lstrip()) <= EXAMPLE_INDENT:
                 while line.endswith("\\") and i + 1 < len(lines):
                     i += 1
                     line = line[:-1].rstrip() + " " + lines[i].strip()
