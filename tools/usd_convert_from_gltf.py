@@ -106,6 +106,7 @@ class _Names:
     def unique(self, parent, wanted: str | None, fallback: str) -> str:
         from pxr import Tf
 
+        # glTF names are strings, but the asset is untrusted: any other value gets the fallback name.
         base = Tf.MakeValidIdentifier(wanted) if isinstance(wanted, str) and wanted else fallback
         taken = self._taken.setdefault(str(parent), set())
         name, n = base, 1

@@ -33,8 +33,8 @@ from dataclasses import dataclass, field
 
 from burnish.scene.limits import reduce_angle
 from burnish.tools.usd_conventions import (EXACT_KEY, JSON_KEY, as_float32, fallback_roughness, get_exact,
-                                           khr_to_transform2d, set_exact, shortest_float32, st_name, texcoord_of,
-                                           transform2d_to_khr)
+                                           kept_json, khr_to_transform2d, set_exact, shortest_float32, st_name,
+                                           texcoord_of, transform2d_to_khr)
 from burnish.tools.usd_registry import NODE_ID, RENDER_CONTEXT
 from burnish.tools.validate import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM
 
@@ -440,7 +440,8 @@ class NetworkReader:
                           "(allowed: repeat, clamp, mirror)")
             setattr(source, f"wrap_{axis.lower()}", WRAP_FROM_USD.get(token, 10497))
         prim = shader.GetPrim()
-        kept = json.loads(prim.GetCustomDataByKey(JSON_KEY)) if prim.HasCustomDataKey(JSON_KEY) else {}
+        kept = kept_json(prim.GetCustomDataByKey(JSON_KEY), f"<{prim.GetPath()}>") \
+            if prim.HasCustomDataKey(JSON_KEY) else {}
         source.filters = {key: kept[key] for key in ("magFilter", "minFilter") if key in kept}
         info: dict = {"index": self.table.add(source)}
         texcoord, transform = self.st_source(shader, slot)
@@ -491,7 +492,7 @@ class NetworkReader:
         scale = value("scale", (1.0, 1.0))
         prim = shader.GetPrim()
         if prim.HasCustomDataKey(JSON_KEY):
-            kept = json.loads(prim.GetCustomDataByKey(JSON_KEY))
+            kept = kept_json(prim.GetCustomDataByKey(JSON_KEY), f"<{prim.GetPath()}>")
             mapped = khr_to_transform2d(kept.get("offset", (0.0, 0.0)), kept.get("rotation", 0.0),
                                         kept.get("scale", (1.0, 1.0)))
             stored = np.array([*translation, degrees, *scale], np.float32)
@@ -566,17 +567,18 @@ class NetworkReader:
                 value = rotation.value
                 if fold and not kept_exactly(rotation.attribute, folded):
                     value = shortest_float32(value - fold)     # hand-edited: undo the fold on the stored value
-                if value != 0.0 or "anisotropyRotation" in json.loads(kept_anisotropy or "{}"):
+                if value != 0.0 or "anisotropyRotation" in (kept_json(kept_anisotropy, f"<{self.where}>")
+                                                            if kept_anisotropy is not None else {}):
                     anisotropy["anisotropyRotation"] = value
             if kept_anisotropy is not None:
-                anisotropy = {**json.loads(kept_anisotropy), **anisotropy}
+                anisotropy = {**kept_json(kept_anisotropy, f"<{self.where}>"), **anisotropy}
             texture = self.anisotropy_texture(input_source(node, "anisotropyTexture"), bool(fold))
             if texture is not None:
                 anisotropy["anisotropyTexture"] = texture
             if anisotropy:
                 extensions[KHR_MATERIALS_ANISOTROPY] = anisotropy
         elif kept_anisotropy is not None:
-            anisotropy = json.loads(kept_anisotropy)
+            anisotropy = kept_json(kept_anisotropy, f"<{self.where}>")
             child = prim.GetChild(ANISOTROPY_PRIM)
             if child:
                 from pxr import UsdShade

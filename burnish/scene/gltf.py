@@ -44,6 +44,7 @@ from burnish.tools.validate import (ERROR, EXTENSION, GLB_MAGIC, WARNING, GlbErr
 
 from . import limits
 from .accessors import Buffers
+from .confine import MAX_DECODED_BYTES, ConfinementError, read_file
 from .document import Document
 from .environment import attach_environment
 from .errors import SceneError
@@ -90,7 +91,22 @@ def load(path: str | os.PathLike, *, environment: Environment | str | os.PathLik
     path = Path(path)
     file = str(path)
     document, glb_bin, notes = _read(path, file)
-    doc = Document(document, file=file, folder=path.parent, glb_bin=glb_bin)
+    scene = load_document(document, file=file, folder=path.parent, glb_bin=glb_bin, notes=notes)
+    attach_environment(scene, environment)
+    return scene
+
+
+def load_document(document: dict, *, file: str, folder: Path, glb_bin: bytes | None = None,
+                  notes=()) -> Scene:
+    """The scene of a parsed glTF document that ``burnish.tools.validate.validate_json`` passed.
+
+    The part of :func:`load` after reading and validating the JSON; ``burnish validate`` runs
+    it too (``burnish.tools.validate_core``), so a file it passes is one this loader loads.
+    ``notes``: validator warnings to keep among the scene's warnings. No environment is attached.
+    """
+    doc = Document(document, file=file, folder=folder, glb_bin=glb_bin)
+    if glb_bin is not None:
+        doc.charge("", len(glb_bin), "the GLB's BIN chunk")
     for note in notes:
         doc.warn(note.pointer, note.message)
     _check_asset(doc)
@@ -101,20 +117,19 @@ def load(path: str | os.PathLike, *, environment: Environment | str | os.PathLik
     _place_nodes(doc, scene, Meshes(doc, buffers, materials))
     _warn_unsupported(doc)
     scene.warnings = doc.warnings()
-    attach_environment(scene, environment)
     return scene
 
 
 def _read(path: Path, file: str):
     """The document, the GLB BIN chunk (or None) and the validator's warnings; its errors raise."""
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise SceneError(f"{file}: file not found") from None
-    except IsADirectoryError:
-        raise SceneError(f"{file}: is a folder, not a .gltf or .glb file") from None
-    except OSError as error:
-        raise SceneError(f"{file}: cannot read: {error.strerror or error}") from None
+    if path.is_dir():
+        raise SceneError(f"{file}: is a folder, not a .gltf or .glb file")
+    if not path.exists():
+        raise SceneError(f"{file}: file not found")
+    try:   # the asset file itself is bounded too (a .glb holds its BIN chunk)
+        data = read_file(path.resolve(), MAX_DECODED_BYTES, name="the file")
+    except ConfinementError as error:
+        raise SceneError(f"{file}: {error}") from None
     glb_bin, bin_length = None, None
     if path.suffix.lower() == ".glb" or data.startswith(GLB_MAGIC):
         kind = "glb"

@@ -37,6 +37,7 @@ import numpy as np
 from burnish.tools.usd_conventions import BITANGENT_SIGNS, TANGENTS, st_name, st_to_uv
 
 from . import limits
+from .confine import Budget
 from .errors import SceneError
 from .model import Camera, Environment, Instance, Light, Primitive, Scene, Texture
 
@@ -67,23 +68,27 @@ def load(path: str | os.PathLike, *, environment: Environment | str | os.PathLik
     return scene
 
 
-def open_stage(path: str | os.PathLike):
-    """Open a stage for reading, with the node registered; :class:`SceneError` if it does not open."""
+def open_stage(path: str | os.PathLike, budget: Budget | None = None):
+    """Open a stage for reading, with the node registered; :class:`SceneError` if it does not open.
+
+    Every layer the stage composes is checked by :func:`burnish.scene.usd_confine.open_confined_stage`
+    (inside the stage's folder or an ``--allow-dir`` folder, a regular file, within ``budget``).
+    """
     from burnish.tools.usd_registry import register_shader_node
+
+    from .confine import BudgetError, ConfinementError
+    from .usd_confine import open_confined_stage
 
     file = str(path)
     if not Path(path).is_file():
         raise SceneError(f"{file}: file not found" if not Path(path).exists() else f"{file}: is not a file")
     register_shader_node()
-    from pxr import Tf, Usd
-
     try:
-        stage = Usd.Stage.Open(os.fspath(Path(path).resolve()))
-    except Tf.ErrorException as error:
-        raise SceneError(f"{file}: cannot open the USD stage: {_first_line(str(error))}") from None
-    if stage is None:
-        raise SceneError(f"{file}: cannot open the USD stage")
-    return stage
+        return open_confined_stage(Path(path), file, Budget() if budget is None else budget)
+    except (ConfinementError, BudgetError) as error:
+        raise SceneError(f"{file}: {error}") from None
+    except RuntimeError as error:
+        raise SceneError(f"{file}: cannot open the USD stage: {error}") from None
 
 
 def _first_line(text: str) -> str:
@@ -118,11 +123,13 @@ class MeshPart:
     material: str | None
 
 
-def read_mesh(prim, time, warn, fail) -> list[MeshPart]:
+def read_mesh(prim, time, warn, fail, budget: Budget | None = None) -> list[MeshPart]:
     """The triangles of a ``UsdGeom.Mesh`` prim, split by material GeomSubset.
 
     ``warn(message)`` and ``fail(message)`` receive messages that start with ``<prim path>``.
-    Normals are computed (area-weighted, per point) when absent.
+    Normals are computed (area-weighted, per point) when absent. ``budget`` (the stage's,
+    :mod:`burnish.scene.confine`) is charged with what the mesh decodes to before the
+    triangulation allocates it.
     """
     from pxr import UsdGeom, UsdShade
 
@@ -165,6 +172,17 @@ def read_mesh(prim, time, warn, fail) -> list[MeshPart]:
         if not (primvar and primvar.HasAuthoredValue()):
             break
         attributes[f"st{n}"] = (primvar.ComputeFlattened(time), primvar.GetInterpolation(), f"primvars:{st_name(n)}", 2)
+
+    if budget is not None:
+        from .confine import BudgetError
+
+        triangles_count = int(np.maximum(counts - 2, 0).sum())
+        # float32 points, normals, tangents and uvs per face corner at most, and int64 index work arrays.
+        per_corner = 4 * (3 + 3 + 4 + 2 * MAX_TEXCOORD_SETS)
+        try:
+            budget.charge(len(corners) * per_corner + triangles_count * 3 * 8 * 6, f"mesh {where}")
+        except BudgetError as error:
+            fail(f"{where}: {error}")
 
     expanded, welded = {}, True
     sizes = {"vertex": len(points), "varying": len(points), "faceVarying": len(corners), "uniform": len(counts),
@@ -285,14 +303,40 @@ class StageReader:
         from pxr import Usd, UsdGeom
 
         self.file = str(path)
-        self.stage = open_stage(path)
+        self.folder = Path(path).resolve().parent
+        self.budget = Budget()
+        self.stage = open_stage(path, self.budget)
         self.time = Usd.TimeCode.EarliestTime()
         self.cache = UsdGeom.XformCache(self.time)
         self.correction = root_correction(self.stage)
         self._warnings: dict[str, None] = {}
+        self._check_value_types()
         if self.stage.HasAuthoredTimeCodeRange():
             self.warn(f"the stage is animated (time codes {self.stage.GetStartTimeCode():g} … "
                       f"{self.stage.GetEndTimeCode():g}); it is drawn at its earliest time")
+
+    def _check_value_types(self) -> None:
+        """Every authored attribute has a known value type, and the type its schema defines.
+
+        The reader trusts the schema: ``focalLength`` is a float, ``points`` a point3f[]. A stage
+        that authors ``token focalLength`` or a type USD does not know would hand the reader a
+        value of another type, so it is refused here, naming the attribute.
+        """
+        from pxr import Usd
+
+        for prim in Usd.PrimRange.Stage(self.stage, Usd.TraverseInstanceProxies(Usd.PrimAllPrimsPredicate)):
+            definition = prim.GetPrimDefinition()
+            for attribute in prim.GetAuthoredAttributes():
+                where = f"<{prim.GetPath()}>.{attribute.GetName()}"
+                defined = definition.GetAttributeDefinition(attribute.GetName()) if definition else None
+                # The composed attribute reports the schema's type; each authored spec keeps its own.
+                for spec in attribute.GetPropertyStack(Usd.TimeCode.Default()):
+                    type_name = spec.typeName
+                    if not type_name or type_name.type.isUnknown:
+                        self.fail(f"{where}: {str(type_name)!r} is not a value type USD knows")
+                    if defined and defined.GetTypeName() and defined.GetTypeName() != type_name:
+                        self.fail(f"{where}: authored as {type_name}, but {prim.GetTypeName()} defines it as "
+                                  f"{defined.GetTypeName()}")
 
     # ------------------------------------------------------------ messages
 
@@ -347,7 +391,7 @@ class StageReader:
         return world_matrix(self.cache, prim, self.correction)
 
     def mesh_parts(self, prim) -> list[MeshPart]:
-        return read_mesh(prim, self.time, self.warn, self.fail)
+        return read_mesh(prim, self.time, self.warn, self.fail, self.budget)
 
     def materials_json(self, double_sided: set[str]):
         """(glTF materials JSON list, TextureTable, material path → index)."""
@@ -358,7 +402,19 @@ class StageReader:
             path = str(material.GetPath())
             index[path] = len(materials)
             materials.append(read_material(material, table, double_sided=path in double_sided, warn=self.warn))
+        self._check_textures(table)
         return materials, table, index
+
+    def _check_textures(self, table) -> None:
+        """Every texture file under the rule of :mod:`burnish.scene.confine`, before any is read."""
+        from .confine import ConfinementError
+        from .usd_confine import check_texture
+
+        for source in table.sources:
+            try:
+                check_texture(source.asset, source.authored, self.folder)
+            except ConfinementError as error:
+                self.fail(str(error))
 
     # ---------------------------------------------------------------- scene
 
@@ -432,34 +488,44 @@ class _UsdTextures:
         if index not in self._textures:
             source = self.table.sources[index]
             if source.asset not in self._images:
-                self._images[source.asset] = decode_asset(source.asset, source.authored, self.reader.fail)
+                self._images[source.asset] = decode_asset(source.asset, source.authored, self.reader.fail,
+                                                          self.reader.budget)
             self._textures[index] = Texture(image=self._images[source.asset], wrap_s=source.wrap_s,
                                             wrap_t=source.wrap_t, mag_filter=source.filters.get("magFilter"),
                                             min_filter=source.filters.get("minFilter"), name=source.authored)
         return self._textures[index]
 
 
-def decode_asset(asset: str, authored: str, fail) -> np.ndarray:
-    """Decode a texture file, or an image inside a ``.usdz`` package (``package.usdz[inner.png]``)."""
+def decode_asset(asset: str, authored: str, fail, budget: Budget) -> np.ndarray:
+    """Decode a texture file, or an image inside a ``.usdz`` package (``package.usdz[inner.png]``).
+
+    ``asset`` has passed :func:`burnish.scene.usd_confine.check_texture`; ``budget`` bounds
+    what is read and decoded.
+    """
     from .images import ImageError, decode_bytes, decode_file
 
     try:
         if asset.endswith("]") and "[" in asset:
-            return decode_bytes(read_asset_bytes(asset))
-        return decode_file(Path(asset))
+            return decode_bytes(read_asset_bytes(asset, budget.left), budget)
+        return decode_file(Path(asset), budget)
     except ImageError as error:
         fail(f"texture @{authored}@ {error}")
     except OSError as error:
         fail(f"texture @{authored}@: cannot read: {error.strerror or error}")
 
 
-def read_asset_bytes(asset: str) -> bytes:
-    """The bytes of a resolved asset path through Ar (files and package members alike)."""
+def read_asset_bytes(asset: str, limit: int) -> bytes:
+    """The bytes of a resolved asset path through Ar (files and package members alike), at most ``limit``.
+
+    The size is known before reading (``ArAsset.GetSize``); a larger asset raises ``OSError``.
+    """
     from pxr import Ar
 
     opened = Ar.GetResolver().OpenAsset(Ar.ResolvedPath(asset))
     if opened is None:
-        raise OSError(f"cannot open {asset}")
+        raise OSError(f"cannot open {os.path.basename(asset)}")
+    if opened.GetSize() > limit:
+        raise OSError(f"is {opened.GetSize()} bytes, more than the asset's remaining budget of {limit} bytes")
     return bytes(opened.GetBuffer())
 
 
