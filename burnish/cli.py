@@ -40,7 +40,7 @@ examples:
   burnish samples render --out out/gallery      naive normal mapping next to MDF, every sample
   burnish convert samples/fig12-scratched-plate-point-light.gltf plate.usda
   burnish model energy                         the reference model's energy table
-  burnish --allow-dir shared/textures render scene.usda -o scene.png   let the stage read shared textures
+  burnish --allow-dir samples/textures render samples/usd/fig03-exponents.usdc -o scene.png   also read textures there
   burnish COMMAND --help                       help and examples for one command
 """
 
