@@ -655,7 +655,8 @@ def _check_primitives(doc: _Document, users: dict[int, dict]) -> None:
                 continue
             where = f"/meshes/{mesh_index}/primitives/{primitive_index}/attributes"
             attributes = _object(primitive.get("attributes"))
-            needed = {name: f"material {material} uses {EXTENSION}, which needs NORMAL and TANGENT"
+            needed = {name: f"material {material} uses {EXTENSION}, which needs NORMAL and TANGENT; "
+                            f"`burnish tangents {doc.file} -o OUT` writes MikkTSpace ones"
                       for name in ("NORMAL", "TANGENT")}
             tex_coord = tex_coords[material]
             if tex_coord is not None:
@@ -861,7 +862,9 @@ def validate_json(document, *, file: str, kind: str, bin_chunk_bytes: int | None
         diagnostics += validate_material(document, file=file)
     else:
         diagnostics += validate_extension_object(document, file=file)
-    return diagnostics
+    from burnish.tools.validate_traps import refine  # authoring traps: near misses, the renderer's rules
+
+    return refine(document, file=file, kind=kind, diagnostics=diagnostics)
 
 
 def read_bytes(path: Path) -> bytes:
@@ -892,12 +895,13 @@ def validate_bytes(data: bytes, *, file: str, kind: str = "auto") -> list[Diagno
         if document is None:
             return diagnostics
         diagnostics += validate_json(document, file=file, kind="glb", bin_chunk_bytes=chunks.bin_length)
+        bin_chunk = None if chunks.bin_offset is None else data[chunks.bin_offset:chunks.bin_offset + chunks.bin_length]
         if not has_errors(diagnostics):   # the loader's own checks (tools/validate_core.py)
             from burnish.tools.validate_core import gltf_loader_diagnostics
 
-            bin_chunk = None if chunks.bin_offset is None else data[chunks.bin_offset:chunks.bin_offset + chunks.bin_length]
             diagnostics += gltf_loader_diagnostics(document, file=file, glb_bin=bin_chunk)
-        return diagnostics
+        return diagnostics + scratch_map_warnings(document, file=file, kind="glb", glb_bin=bin_chunk,
+                                                  diagnostics=diagnostics)
     document, diagnostics = decode_json(data, file)
     if document is None:
         return diagnostics
@@ -908,7 +912,15 @@ def validate_bytes(data: bytes, *, file: str, kind: str = "auto") -> list[Diagno
         from burnish.tools.validate_core import gltf_loader_diagnostics
 
         diagnostics += gltf_loader_diagnostics(document, file=file)
-    return diagnostics
+    return diagnostics + scratch_map_warnings(document, file=file, kind=kind, diagnostics=diagnostics)
+
+
+def scratch_map_warnings(document, **context) -> list[Diagnostic]:
+    """The scratch maps' pixels checked (burnish.tools.validate_traps); here, not in validate_json,
+    so that the loader, which decodes them anyway, does not decode them twice."""
+    from burnish.tools.validate_traps import scratch_map_warnings as check
+
+    return check(document, **context)
 
 
 def validate_path(path: Path | str, *, kind: str = "auto") -> list[Diagnostic]:
