@@ -56,6 +56,7 @@ EXPECTED = (UsageError, CheckFailed)
 # A sample loads in well under a second here; 20 s is far beyond any honest input.
 DEFAULT_TIME_LIMIT_S = 20.0
 CANARY_NAME = "canary.txt"
+PROGRESS_EVERY = 250        # inputs between tally lines of a long run
 
 INTERESTING = [0, -1, 1, 2, 3, 255, 256, 65535, 65536, 2 ** 31 - 1, 2 ** 31, 2 ** 32, 2 ** 53 + 1, 2 ** 64,
                -2 ** 63, 10 ** 400, 0.5, -0.0, 1e-300, 1e-45, 1e38, 3.5e38, 1e308, -1e308, 6.283185307179586e39,
@@ -535,8 +536,13 @@ class Tally:
 
 
 def fuzz(targets, count: int, seed: int, *, findings: Path | None = None, time_limit_s: float = DEFAULT_TIME_LIMIT_S,
-         start: int = 0, progress: bool = False, on_finding=None) -> dict[str, Tally]:
-    """Run ``count`` inputs per target (indices ``start`` …); returns a :class:`Tally` per target."""
+         start: int = 0, progress: bool = False, on_finding=None, on_progress=None) -> dict[str, Tally]:
+    """Run ``count`` inputs per target (indices ``start`` …); returns a :class:`Tally` per target.
+
+    ``on_finding(line)`` is called for each finding, ``on_progress(line)`` every
+    :data:`PROGRESS_EVERY` inputs with the running tally (so a long run that is stopped still
+    leaves its counts in the log).
+    """
     seeds = load_seeds()
     workspace = Workspace()
     tallies = {}
@@ -564,6 +570,9 @@ def fuzz(targets, count: int, seed: int, *, findings: Path | None = None, time_l
                         save_finding(findings, target, seed, index, base, files, outcome)
                     if on_finding is not None:
                         on_finding(tally.findings[-1])
+                if on_progress is not None and tally.inputs % PROGRESS_EVERY == 0:
+                    tally.seconds = time.perf_counter() - began
+                    on_progress(tally.line(target))
             tally.seconds = time.perf_counter() - began
     finally:
         workspace.clear()

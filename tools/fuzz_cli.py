@@ -83,7 +83,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--count must be ≥ 1, got {args.count}")
     tallies = fuzz(targets, args.count, args.seed, findings=args.findings, time_limit_s=args.time_limit,
                    start=args.start, progress=not args.no_progress,
-                   on_finding=lambda line: print(f"finding: {line}", file=sys.stderr))
+                   on_finding=lambda line: print(f"finding: {line}", file=sys.stderr),
+                   on_progress=(lambda line: print(f"so far: {line}", flush=True)) if args.no_progress else None)
     print(f"fuzz  seed {args.seed}  inputs {args.start} … {args.start + args.count - 1} per target")
     for target, tally in tallies.items():
         print(tally.line(target))
