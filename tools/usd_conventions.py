@@ -84,7 +84,7 @@ EXACT_KEY = "gltf:value"                  # customData key of the exact glTF num
 JSON_KEY = "gltf:json"                    # customData key of glTF JSON kept verbatim (a string)
 
 
-def kept_json(text, where: str) -> dict:
+def kept_json(text, where: str, what: str = f"customData {JSON_KEY}") -> dict:
     """The glTF JSON object kept under :data:`JSON_KEY`; :class:`KeptJsonError` names ``where`` if it is not one.
 
     The text comes from the stage, so it is untrusted like any asset: not a string, not JSON,
@@ -93,15 +93,15 @@ def kept_json(text, where: str) -> dict:
     from burnish.tools.validate import loads   # nesting- and number-limited, as for a glTF file
 
     if not isinstance(text, str):
-        raise KeptJsonError(f"{where}: customData {JSON_KEY!r} is a {type(text).__name__}, not a JSON string")
+        raise KeptJsonError(f"{where}: {what} is a {type(text).__name__}, not a JSON string")
     try:
         value = loads(text)
     except (ValueError, RecursionError) as error:
         reason = getattr(error, "msg", None) or "nested too deeply"
-        raise KeptJsonError(f"{where}: customData {JSON_KEY!r} is not valid JSON ({reason}); remove it or "
+        raise KeptJsonError(f"{where}: {what} is not valid JSON ({reason}); remove it or "
                             "rewrite it with `burnish convert`") from None
     if not isinstance(value, dict):
-        raise KeptJsonError(f"{where}: customData {JSON_KEY!r} is not a JSON object")
+        raise KeptJsonError(f"{where}: {what} is not a JSON object")
     return value
 
 

@@ -241,7 +241,7 @@ def usd_to_gltf(source: Path, target: Path) -> list[str]:
 
     layer_data = reader.stage.GetRootLayer().customLayerData
     if JSON_KEY in layer_data:
-        kept = kept_json(layer_data[JSON_KEY], f"{source}: the layer's customLayerData {JSON_KEY!r}")
+        kept = kept_json(layer_data[JSON_KEY], str(source), f"customLayerData {JSON_KEY}")
         if "copyright" in kept:
             writer.json["asset"]["copyright"] = kept["copyright"]
         if "extras" in kept:
