@@ -443,20 +443,30 @@ class Timeout(BaseException):
 
 @contextlib.contextmanager
 def time_limit(seconds: float):
+    """Raise :class:`Timeout` after ``seconds`` of the process's CPU time (ITIMER_PROF).
+
+    CPU time, not wall time, so that a long run at nice 19 on a busy machine does not count
+    the time other processes took as a hang; a blocked read (a FIFO) is caught by the
+    wall-clock guard at 10 × the limit.
+    """
     if seconds <= 0 or not hasattr(signal, "setitimer"):
         yield
         return
 
     def expire(signum, frame):
-        raise Timeout(f"took longer than {seconds:g} s")
+        raise Timeout(f"took longer than {seconds:g} s of CPU time" if signum == signal.SIGPROF
+                      else f"blocked for {10 * seconds:g} s")
 
-    previous = signal.signal(signal.SIGALRM, expire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
+    previous = signal.signal(signal.SIGPROF, expire), signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_PROF, seconds)
+    signal.setitimer(signal.ITIMER_REAL, 10 * seconds)
     try:
         yield
     finally:
+        signal.setitimer(signal.ITIMER_PROF, 0)
         signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+        signal.signal(signal.SIGPROF, previous[0])
+        signal.signal(signal.SIGALRM, previous[1])
 
 
 @dataclass

@@ -5,9 +5,8 @@ sublayer, reference, payload, value clip or texture ``asset`` path), the file is
 
 1. it resolves, symbolic links followed, inside the asset's own folder or inside a folder the
    user allowed (``burnish --allow-dir DIR COMMAND …``, or :func:`allowed_folders`). One
-   exception, for files that ship with burnish and so are not untrusted input: an asset inside
-   the repository's own ``samples/`` folder may read anything under ``samples/`` (the USD
-   twins in ``samples/usd/`` share the scratch maps of ``samples/textures/``);
+   exception, for files that ship with burnish and so are not untrusted input: the USD twins
+   in the repository's ``samples/usd/`` may read the scratch maps of ``samples/textures/``;
 2. it is a regular file (not a folder, device, FIFO or socket: ``/dev/zero`` and
    ``/proc/self/environ`` are refused by rule 1 already, a FIFO inside the folder by this one);
 3. it is read with a size limit known before the first byte is read (:func:`read_file`).
@@ -64,12 +63,13 @@ def set_allowed_folders(folders) -> None:
 
 # burnish's own samples (rule 1's exception); absent in an installation without the repository.
 SAMPLES = Path(__file__).resolve().parents[2] / "samples"
+SHIPPED = {SAMPLES / "usd": SAMPLES / "textures"}     # asset folder → the one more folder it may read
 
 
 def roots(asset_folder: Path) -> tuple[Path, ...]:
     """The folders files may lie in: the asset's folder, then the ones the user allowed."""
     folder = Path(asset_folder).resolve()
-    shipped = (SAMPLES,) if folder.is_relative_to(SAMPLES) and SAMPLES.is_dir() else ()
+    shipped = (SHIPPED[folder],) if folder in SHIPPED else ()
     return (folder, *shipped, *_extra_folders.get())
 
 

@@ -31,8 +31,7 @@ from .confine import ConfinementError, check_file, read_file, roots
 SCHEME = re.compile(r"^([A-Za-z][A-Za-z0-9+.\-]*):")
 # A Windows drive path ("C:/x", "C:\\x"); RFC 3986 would read "C:" as a scheme.
 DRIVE = re.compile(r"^[A-Za-z]:[/\\]")
-ALLOWED = ("allowed: data: URIs and relative paths inside the asset's folder, or a folder named with "
-           "`burnish --allow-dir DIR`")
+ALLOWED = "allowed: data: URIs and relative paths inside the asset's folder"   # --allow-dir: burnish --help
 PREVIEW_CHARS = 80             # longest URI quoted in a message (data URIs can be megabytes)
 
 
