@@ -56,7 +56,7 @@ std::array<double, 4> fetch(const scene::Scene& scene, const scene::TextureRef& 
     return sampleTexture(scene, ref.texture, transformUv(ref, uvs[size_t(ref.texCoord)]), decode);
 }
 
-// Everything at a hit: attributes, the shading frame (eq. (36)), material inputs, Δ (eq. (16)–(19)).
+// Everything at a hit: attributes, the shading frame (eq. (2)), material inputs, Δ (eq. (18)–(22)).
 Point shadingPoint(const scene::Scene& scene, const Geometry& geometry, const Hit& hit, Vec3d origin, Vec3d dir)
 {
     const Triangle& tri = geometry.triangles()[hit.triangle];
@@ -136,7 +136,7 @@ Point shadingPoint(const scene::Scene& scene, const Geometry& geometry, const Hi
         }
     }
     if (distribution == Distribution::GGX) {
-        // eq. (8) and (37): KHR_materials_anisotropy strength, rotation and direction texture
+        // eq. (9) and (10): KHR_materials_anisotropy strength, rotation and direction texture
         double strength = 0.0, theta = 0.0;
         if (m.anisotropy) {
             strength = m.anisotropy->strength;
@@ -196,7 +196,7 @@ Vec3d punctual(const scene::Scene& scene, const Point& pt, Vec3d v)
         if (!lightAt(light, pt.position, toLight, e)) continue;
         Vec3d l = pt.frame.toLocal(toLight);
         if (!(l.z > 0.0)) continue;
-        sum = sum + BRDF_Scratched(l, v, pt.inputs) * e * l.z;   // eq. (15)
+        sum = sum + BRDF_Scratched(l, v, pt.inputs) * e * l.z;   // eq. (17)
     }
     return sum;
 }

@@ -152,7 +152,7 @@ double fileRtol(const json& doc)
     return kFileRtolDefault;
 }
 
-// ---------------------------------------------------------------- texels, eq. (16)–(19)
+// ---------------------------------------------------------------- texels, eq. (18)–(22)
 
 template <typename T>
 Vec2<T> texelDelta(const json& c)
@@ -187,7 +187,7 @@ void runTexels(const json& cases, double rtol)
     }
 }
 
-// ---------------------------------------------------------------- warps, eq. (22)–(26)
+// ---------------------------------------------------------------- warps, eq. (26)–(31)
 
 void runWarps(const json& cases, double rtol)
 {
@@ -230,7 +230,7 @@ void runWarps(const json& cases, double rtol)
     }
 }
 
-// ---------------------------------------------------------------- brdf, eq. (10)–(15)
+// ---------------------------------------------------------------- brdf, eq. (12)–(17)
 
 struct BrdfCase {
     ShadingInputs<double> in;

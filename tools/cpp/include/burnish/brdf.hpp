@@ -1,5 +1,5 @@
-// The BRDF of spec §3.3: Fresnel (9), the visibility terms (11)–(13), the diffuse term (14) and
-// the whole BRDF with its guards (15); the GGX widths (8) and the fallback roughness (29).
+// The BRDF of spec §3.3: Fresnel (11), the visibility terms (13)–(15), the diffuse term (16) and
+// the whole BRDF with its guards (17); the GGX widths (9) and the fallback roughness (40).
 #pragma once
 
 #include "common.hpp"
@@ -11,12 +11,12 @@
 
 namespace burnish {
 
-// |l + v|² at or below this leaves h undefined (l = −v); spec eq. (15).
+// |l + v|² at or below this leaves h undefined (l = −v); spec eq. (17).
 template <typename T> constexpr T kHalfVectorMin2 = T(1e-12);
-// F0 of dielectrics in glTF 2.0 appendix B; spec eq. (9), (14).
+// F0 of dielectrics in glTF 2.0 appendix B; spec eq. (11), (16).
 template <typename T> constexpr T kDielectricF0 = T(0.04);
 
-// α = r², α_t = α + (1 − α) s², α_b = α (KHR_materials_anisotropy); spec eq. (8).
+// α = r², α_t = α + (1 − α) s², α_b = α (KHR_materials_anisotropy); spec eq. (9).
 // Returns (α_t, α_b); the floor of §3.2 is applied by D_GGX and V_GGX.
 template <typename T>
 inline Vec2<T> ggxAlphas(T roughness, T strength)
@@ -25,7 +25,7 @@ inline Vec2<T> ggxAlphas(T roughness, T strength)
     return {alpha + (T(1) - alpha) * strength * strength, alpha};
 }
 
-// Schlick 1994 (glTF 2.0 appendix B); spec eq. (9), per colour channel.
+// Schlick 1994 (glTF 2.0 appendix B); spec eq. (11), per colour channel.
 template <typename T>
 inline Vec3<T> F_Schlick(Vec3<T> f0, T VoH)
 {
@@ -34,7 +34,7 @@ inline Vec3<T> F_Schlick(Vec3<T> f0, T VoH)
     return {f0.x + (T(1) - f0.x) * w5, f0.y + (T(1) - f0.y) * w5, f0.z + (T(1) - f0.z) * w5};
 }
 
-// Ashikhmin & Shirley 2000, eq. 4; spec eq. (11). Called with NoL, NoV > 0 and
+// Ashikhmin & Shirley 2000, eq. 4; spec eq. (13). Called with NoL, NoV > 0 and
 // |l + v|² > 1e-12, so VoH = |l + v| / 2 > 5e-7.
 template <typename T>
 inline T V_AshikhminShirley(T NoL, T NoV, T VoH)
@@ -42,7 +42,7 @@ inline T V_AshikhminShirley(T NoL, T NoV, T VoH)
     return T(1) / (T(4) * VoH * std::max(NoL, NoV));
 }
 
-// Ward 1992, eq. 5b, written with D of eq. (6); spec eq. (12). √NoL · √NoV does not underflow
+// Ward 1992, eq. 5b, written with D of eq. (7); spec eq. (14). √NoL · √NoV does not underflow
 // where the product NoL · NoV would.
 template <typename T>
 inline T V_Ward(T NoL, T NoV, T NoH)
@@ -51,7 +51,7 @@ inline T V_Ward(T NoL, T NoV, T NoH)
     return NoH2 * NoH2 / (T(4) * std::sqrt(NoL) * std::sqrt(NoV));
 }
 
-// Height-correlated Smith visibility of anisotropic GGX (Heitz 2014); spec eq. (13).
+// Height-correlated Smith visibility of anisotropic GGX (Heitz 2014); spec eq. (15).
 // l, v in the anisotropy frame (x along x_a); at, ab raised to the floor of §3.2.
 template <typename T>
 inline T V_GGX(Vec3<T> l, Vec3<T> v, T at, T ab)
@@ -63,7 +63,7 @@ inline T V_GGX(Vec3<T> l, Vec3<T> v, T at, T ab)
     return T(0.5) / (l.z * lambdaV + v.z * lambdaL);
 }
 
-// f_d = (1 − m)(1 − F_dielectric) c / π (glTF 2.0 appendix B); spec eq. (14).
+// f_d = (1 − m)(1 − F_dielectric) c / π (glTF 2.0 appendix B); spec eq. (16).
 template <typename T>
 inline Vec3<T> F_Diffuse(Vec3<T> baseColor, T metallic, T VoH)
 {
@@ -76,16 +76,16 @@ inline Vec3<T> F_Diffuse(Vec3<T> baseColor, T metallic, T VoH)
 template <typename T>
 struct ShadingInputs {
     Lobe<T> lobe;                       // distribution and (e_x, e_y) | (α_x, α_y) | (α_t, α_b)
-    T theta = T(0);                     // anisotropy rotation θ, eq. (2) / (37)
+    T theta = T(0);                     // anisotropy rotation θ, eq. (3) / (37)
     Deformation deformation = Deformation::Smooth;
     bool energyConserving = false;
-    Vec2<T> delta{};                    // clamped Δ, eq. (19)
+    Vec2<T> delta{};                    // clamped Δ, eq. (22)
     Vec3<T> baseColor{T(1), T(1), T(1)};
     T metallic = T(1);
 };
 
-// f = f_d + F D' V; spec eq. (10)–(15). l, v: unit vectors in the shading frame (T, B, N).
-// Returns 0 when NoL ≤ 0, NoV ≤ 0 or |l + v|² ≤ 1e-12 (eq. (15)).
+// f = f_d + F D' V; spec eq. (12)–(17). l, v: unit vectors in the shading frame (T, B, N).
+// Returns 0 when NoL ≤ 0, NoV ≤ 0 or |l + v|² ≤ 1e-12 (eq. (17)).
 template <typename T>
 inline Vec3<T> BRDF_Scratched(Vec3<T> l, Vec3<T> v, const ShadingInputs<T>& in)
 {
@@ -93,7 +93,7 @@ inline Vec3<T> BRDF_Scratched(Vec3<T> l, Vec3<T> v, const ShadingInputs<T>& in)
     Vec3<T> sum = l + v;
     T len2 = dot(sum, sum);
     if (!(NoL > T(0)) || !(NoV > T(0)) || !(len2 > kHalfVectorMin2<T>)) {
-        return {};                      // eq. (15): diffuse included
+        return {};                      // eq. (17): diffuse included
     }
     Vec3<T> h = sum * (T(1) / std::sqrt(len2));
     T VoH = dot(v, h);
@@ -117,7 +117,7 @@ inline Vec3<T> BRDF_Scratched(Vec3<T> l, Vec3<T> v, const ShadingInputs<T>& in)
     return specular + F_Diffuse(in.baseColor, in.metallic, VoH);
 }
 
-// The core roughnessFactor that exporters give the fallback material; spec eq. (29).
+// The core roughnessFactor that exporters give the fallback material; spec eq. (40).
 // Ashikhmin–Shirley: α_i = √(2 / (e_i + 2)); Ward: α_i as given; roughness = (α_x α_y)^¼.
 // (GGX uses the core roughness itself and needs no fallback.)
 template <typename T>

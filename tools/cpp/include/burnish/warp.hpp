@@ -1,6 +1,6 @@
-// The deformation of the distribution, spec §3.5: forward warps (20)–(21), the ray ratio (22),
-// the unwarps (23), (24), (27), the Jacobians (28) and the energy factor (26) with (35), and
-// the deformed distribution D' of eq. (25).
+// The deformation of the distribution, spec §3.5: forward warps (23)–(24), the ray ratio (26),
+// the unwarps (27), (28), (33), the Jacobians (37) and the energy factor (31) with (32), and
+// the deformed distribution D' of eq. (29).
 //
 // Disk points are in the (T, B) plane of the shading frame. Functions that need the cosine
 // z = √(1 − |p|²) take the 3D unit vector h and use h.z: 1 − |p|² loses its digits at the rim.
@@ -14,13 +14,13 @@
 
 namespace burnish {
 
-enum class Deformation { None, Linear, Smooth, SmoothExact };   // SmoothExact: non-normative, eq. (27)
+enum class Deformation { None, Linear, Smooth, SmoothExact };   // SmoothExact: non-normative, eq. (33)
 
 // Smallest h.z at which the smooth energy factor is evaluated: it grows like 1 / h.z at the
-// rim (spec eq. (35)); far below the smallest h.z of the test vectors (1e-7), spec §4.2.
+// rim (spec eq. (32)); far below the smallest h.z of the test vectors (1e-7), spec §4.2.
 template <typename T> constexpr T kHzMin = T(1e-12);
 // Newton steps of the exact smooth inverse: twelve reach float64 rounding everywhere
-// (≤ 3.2e-15), spec eq. (27).
+// (≤ 3.2e-15), spec eq. (33).
 constexpr int kExactInverseSteps = 12;
 
 // 1 − |p| formed as z² / (1 + |p|) from the 3D vector: no cancellation at the rim.
@@ -30,48 +30,48 @@ inline T oneMinusRadius(Vec3<T> h)
     return h.z * h.z / (T(1) + length(h.xy()));
 }
 
-// T_lin(p) = p + (1 − |p|) Δ; spec eq. (20) (paper eq. 3).
+// T_lin(p) = p + (1 − |p|) Δ; spec eq. (23) (paper eq. 3).
 template <typename T>
 inline Vec2<T> warpLinear(Vec3<T> h, Vec2<T> delta)
 {
     return h.xy() + oneMinusRadius(h) * delta;
 }
 
-// T_smooth(p) = p + √(1 − |p|) Δ; spec eq. (21) (paper eq. 4).
+// T_smooth(p) = p + √(1 − |p|) Δ; spec eq. (24) (paper eq. 4).
 template <typename T>
 inline Vec2<T> warpSmooth(Vec3<T> h, Vec2<T> delta)
 {
     return h.xy() + std::sqrt(oneMinusRadius(h)) * delta;
 }
 
-// The ray ratio t(p') = |R'p'| / |R'C'| without cancellation; spec eq. (22).
-// h: unit half vector in (T, B, N); delta: Δ after the clamp of eq. (19).
+// The ray ratio t(p') = |R'p'| / |R'C'| without cancellation; spec eq. (26).
+// h: unit half vector in (T, B, N); delta: Δ after the clamp of eq. (22).
 template <typename T>
 inline T rayRatio(Vec3<T> h, Vec2<T> delta)
 {
     Vec2<T> w = h.xy() - delta;
-    T c = h.z * h.z;                    // 1 − |p'|² from the 3D vector, eq. (22)
+    T c = h.z * h.z;                    // 1 − |p'|² from the 3D vector, eq. (26)
     T k = T(1) - dot(delta, delta);     // ≥ 0.0199 after the clamp
     T a = dot(delta, w);
     return c / (k - a + std::sqrt(a * a + k * dot(w, w)));   // denominator ≥ k > 0
 }
 
-// T_lin⁻¹(p') = p' − t Δ, exact; spec eq. (23).
+// T_lin⁻¹(p') = p' − t Δ, exact; spec eq. (27).
 template <typename T>
 inline Vec2<T> unwarpLinear(Vec3<T> h, Vec2<T> delta)
 {
     return h.xy() - rayRatio(h, delta) * delta;
 }
 
-// A(p') = p' − √t Δ, the normative smooth unwarp (paper eq. 5); spec eq. (24).
+// A(p') = p' − √t Δ, the normative smooth unwarp (paper eq. 5); spec eq. (28).
 template <typename T>
 inline Vec2<T> unwarpSmooth(Vec3<T> h, Vec2<T> delta)
 {
     return h.xy() - std::sqrt(std::max(rayRatio(h, delta), T(0))) * delta;
 }
 
-// Exact inverse of eq. (21) (non-normative): p = p' − s Δ with s the root in [0, 1] of the
-// convex f(s) = s² + |p' − s Δ| − 1; spec eq. (27). Safeguarded Newton from s₀ = √t: the
+// Exact inverse of eq. (24) (non-normative): p = p' − s Δ with s the root in [0, 1] of the
+// convex f(s) = s² + |p' − s Δ| − 1; spec eq. (33). Safeguarded Newton from s₀ = √t: the
 // bracket [lo, hi] follows the sign of f, and a step that leaves it or is not finite bisects.
 template <typename T>
 inline Vec2<T> unwarpSmoothExact(Vec3<T> h, Vec2<T> delta)
@@ -91,7 +91,7 @@ inline Vec2<T> unwarpSmoothExact(Vec3<T> h, Vec2<T> delta)
         } else {
             lo = s;
         }
-        // f'(s) = 2s − Δ·(p' − sΔ)/|p' − sΔ|; the left slope 2s where p' = sΔ (eq. (27)).
+        // f'(s) = 2s − Δ·(p' − sΔ)/|p' − sΔ|; the left slope 2s where p' = sΔ (eq. (33)).
         T slope = rLen > T(0) ? T(2) * s - dot(delta, r) / rLen : T(2) * s;
         T next = s - f / slope;
         if (!std::isfinite(next) || !(next > lo) || !(next < hi)) {
@@ -102,7 +102,7 @@ inline Vec2<T> unwarpSmoothExact(Vec3<T> h, Vec2<T> delta)
     return pp - s * delta;
 }
 
-// J_lin(p) = 1 − Δ·p̂ of T_lin at p; spec eq. (28). At the cone point p = 0 the mean over
+// J_lin(p) = 1 − Δ·p̂ of T_lin at p; spec eq. (37). At the cone point p = 0 the mean over
 // directions, 1, is used (spec §3.5).
 template <typename T>
 inline T jacobianLinear(Vec2<T> p, Vec2<T> delta)
@@ -111,7 +111,7 @@ inline T jacobianLinear(Vec2<T> p, Vec2<T> delta)
     return r > T(0) ? T(1) - dot(delta, p) / r : T(1);
 }
 
-// J_smooth(p) = 1 − Δ·p̂ / (2√(1 − |p|)) of T_smooth at p = h.xy; spec eq. (28).
+// J_smooth(p) = 1 − Δ·p̂ / (2√(1 − |p|)) of T_smooth at p = h.xy; spec eq. (37).
 template <typename T>
 inline T jacobianSmooth(Vec3<T> h, Vec2<T> delta)
 {
@@ -120,7 +120,7 @@ inline T jacobianSmooth(Vec3<T> h, Vec2<T> delta)
     return r > T(0) ? T(1) - dot(delta, h.xy()) / (r * T(2) * g) : T(1);
 }
 
-// Energy factor of the linear mode, 1 / J_lin(p) at p = T_lin⁻¹(p'); spec eq. (26).
+// Energy factor of the linear mode, 1 / J_lin(p) at p = T_lin⁻¹(p'); spec eq. (31).
 // J_lin ≥ 1 − |Δ| ≥ 0.01 after the clamp.
 template <typename T>
 inline T energyFactorLinear(Vec2<T> p, Vec2<T> delta)
@@ -128,7 +128,7 @@ inline T energyFactorLinear(Vec2<T> p, Vec2<T> delta)
     return T(1) / jacobianLinear(p, delta);
 }
 
-// Energy factor of the smooth mode, |det DA(p')| = |1 − Δ·∇√t|; spec eq. (26) with (35).
+// Energy factor of the smooth mode, |det DA(p')| = |1 − Δ·∇√t|; spec eq. (31) with (35).
 template <typename T>
 inline T energyFactorSmooth(Vec3<T> h, Vec2<T> delta)
 {
@@ -146,8 +146,8 @@ inline T energyFactorSmooth(Vec3<T> h, Vec2<T> delta)
     return std::abs(T(1) - deltaGradSqrtT);
 }
 
-// The ratio τ of U(p') = p' − τ Δ for a mode: 0 (none), t (linear, eq. (23)), √t (smooth,
-// eq. (24)) or the root s of eq. (27) (smooth-exact).
+// The ratio τ of U(p') = p' − τ Δ for a mode: 0 (none), t (linear, eq. (27)), √t (smooth,
+// eq. (28)) or the root s of eq. (33) (smooth-exact).
 template <typename T>
 inline T unwarpRatio(Vec3<T> h, Vec2<T> delta, Deformation mode)
 {
@@ -164,7 +164,7 @@ inline T unwarpRatio(Vec3<T> h, Vec2<T> delta, Deformation mode)
     return T(0);
 }
 
-// U(p') of spec eq. (25) for a deformation mode.
+// U(p') of spec eq. (29) for a deformation mode.
 template <typename T>
 inline Vec2<T> unwarp(Vec3<T> h, Vec2<T> delta, Deformation mode)
 {
@@ -175,15 +175,15 @@ inline Vec2<T> unwarp(Vec3<T> h, Vec2<T> delta, Deformation mode)
 }
 
 // z² = 1 − |U(p')|² of the unwarped point p = p' − τΔ, as h_z² + τ (2 Δ·p' − τ |Δ|²): h_z² from
-// the 3D vector (as eq. (22) requires for c) keeps the digits that 1 − |p|² loses at the rim.
+// the 3D vector (as eq. (26) requires for c) keeps the digits that 1 − |p|² loses at the rim.
 template <typename T>
 inline T unwarpZ2(Vec3<T> h, Vec2<T> delta, T tau)
 {
     return h.z * h.z + tau * (T(2) * dot(delta, h.xy()) - tau * dot(delta, delta));
 }
 
-// The factor of eq. (26) (1 for `none`): p = U(p') already computed. For the non-normative
-// exact inverse it is 1 / |J_smooth(p)| (spec §3.5, eq. (28)).
+// The factor of eq. (31) (1 for `none`): p = U(p') already computed. For the non-normative
+// exact inverse it is 1 / |J_smooth(p)| (spec §3.5, eq. (37)).
 template <typename T>
 inline T energyFactor(Vec3<T> h, Vec2<T> p, Vec2<T> delta, Deformation mode)
 {
@@ -199,20 +199,20 @@ inline T energyFactor(Vec3<T> h, Vec2<T> p, Vec2<T> delta, Deformation mode)
     return T(1);
 }
 
-// D'(h) = D(R(−θ) U(p')), times the factor of eq. (26) when energyConserving; spec eq. (25).
-// h: unit half vector in (T, B, N); delta: clamped Δ; theta: anisotropy rotation (eq. (2)).
+// D'(h) = D(R(−θ) U(p')), times the factor of eq. (31) when energyConserving; spec eq. (29).
+// h: unit half vector in (T, B, N); delta: clamped Δ; theta: anisotropy rotation (eq. (3)).
 template <typename T>
 inline T D_Deformed(Vec3<T> h, Vec2<T> delta, T theta, const Lobe<T>& lobe, Deformation mode,
                     bool energyConserving)
 {
     if (!(h.z > T(0))) {
-        return T(0);                    // below the horizon, eq. (25)
+        return T(0);                    // below the horizon, eq. (29)
     }
     T tau = unwarpRatio(h, delta, mode);
     Vec2<T> p = mode == Deformation::SmoothExact ? unwarpSmoothExact(h, delta) : h.xy() - tau * delta;
     T z2 = unwarpZ2(h, delta, tau);
     if (!(z2 > T(0))) {
-        return T(0);                    // U(p') on or outside the rim, eq. (25)
+        return T(0);                    // U(p') on or outside the rim, eq. (29)
     }
     T d = D_Material(rotate(p, std::cos(theta), -std::sin(theta)), z2, lobe);   // R(−θ) p
     if (energyConserving) {
