@@ -67,6 +67,15 @@ inline Vec2<T> clampDelta(Vec2<T> delta)
     return len > kDeltaMax<T> ? delta * (kDeltaMax<T> / len) : delta;
 }
 
+// KHR_texture_transform's lookup uv' = offset + R(−r) · diag(scale) · uv in plain (u, v), the
+// sense its example and the implementations use (spec §3.4, "Why −r").
+template <typename T>
+inline Vec2<T> transformTexCoord(Vec2<T> uv, Vec2<T> offset, T rotation, Vec2<T> scale)
+{
+    Vec2<T> s{uv.x * scale.x, uv.y * scale.y};
+    return offset + rotate(s, std::cos(rotation), -std::sin(rotation));
+}
+
 // The texture transform as eq. (18) reads it: rotation and the signs of its scale.
 template <typename T>
 struct DeltaTransform {
