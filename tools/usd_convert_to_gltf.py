@@ -32,7 +32,7 @@ import numpy as np
 
 from burnish.errors import UsageError
 from burnish.outputs import NewFiles, replace_from_temporary
-from burnish.tools.usd_conventions import JSON_KEY
+from burnish.tools.usd_conventions import JSON_KEY, kept_json
 
 FLOAT, UNSIGNED_SHORT, UNSIGNED_INT = 5126, 5123, 5125
 ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER = 34962, 34963
@@ -241,14 +241,7 @@ def usd_to_gltf(source: Path, target: Path) -> list[str]:
 
     layer_data = reader.stage.GetRootLayer().customLayerData
     if JSON_KEY in layer_data:
-        from burnish.tools.validate import loads   # nesting-limited: the kept JSON is the asset's
-
-        try:
-            kept = loads(layer_data[JSON_KEY])
-        except ValueError as error:               # malformed, or nested beyond json_limits.MAX_DEPTH
-            raise UsageError(f"{source}: customLayerData {JSON_KEY}: not the JSON burnish convert writes "
-                             f"({error})") from None
-        kept = kept if isinstance(kept, dict) else {}
+        kept = kept_json(layer_data[JSON_KEY], f"{source}: the layer's customLayerData {JSON_KEY!r}")
         if "copyright" in kept:
             writer.json["asset"]["copyright"] = kept["copyright"]
         if "extras" in kept:
@@ -297,8 +290,21 @@ def _note_extensions(material: dict, used: set[str]) -> None:
 
 
 def _write_textures(writer: GltfWriter, table, target: Path, reader, created: NewFiles) -> None:
-    """glTF textures, samplers and images for the stage's texture table."""
+    """glTF textures, samplers and images for the stage's texture table.
+
+    Every texture has passed the stage reader's confinement check (:mod:`burnish.scene.usd_confine`);
+    it is read again here with the size limit of the asset's budget.
+    """
+    from burnish.scene.confine import ConfinementError, read_file
     from burnish.scene.usd import read_asset_bytes
+
+    def read(source, packaged: bool) -> bytes:
+        try:
+            if packaged:
+                return read_asset_bytes(source.asset, reader.budget.left)
+            return read_file(Path(source.asset), reader.budget.left, name=f"texture @{source.authored}@")
+        except (ConfinementError, OSError) as error:
+            reader.fail(f"texture @{source.authored}@: {error}" if isinstance(error, OSError) else str(error))
 
     images: dict[str, int] = {}
     samplers: dict[tuple, int] = {}
@@ -312,7 +318,7 @@ def _write_textures(writer: GltfWriter, table, target: Path, reader, created: Ne
                 reader.warn(f"texture @{source.authored}@ is a {suffix or 'suffix-less'} file; glTF allows PNG and "
                             "JPEG only, it is copied unchanged")
             if target.suffix.lower() == ".glb":
-                data = read_asset_bytes(source.asset) if packaged else path.read_bytes()
+                data = read(source, packaged)
                 image = {"bufferView": writer.view(data), "mimeType": IMAGE_MIME.get(suffix, "image/png")}
             elif not packaged and path.resolve().is_relative_to(folder):
                 image = {"uri": quote(path.resolve().relative_to(folder).as_posix())}
@@ -321,7 +327,7 @@ def _write_textures(writer: GltfWriter, table, target: Path, reader, created: Ne
 
                 name = Path(source.asset.rstrip("]").rpartition("[")[2]).name if packaged else path.name
                 destination = folder / f"{target.stem}_textures" / name
-                copy_once(read_asset_bytes(source.asset) if packaged else path.read_bytes(), destination, created)
+                copy_once(read(source, packaged), destination, created)
                 image = {"uri": quote(destination.relative_to(folder).as_posix())}
             images[source.asset] = writer.add("images", image)
         sampler = {"wrapS": source.wrap_s, "wrapT": source.wrap_t, **source.filters}
