@@ -48,12 +48,32 @@ Environment::Environment(const std::string& path, double rotationRadians, double
     columnCdf_.resize(texels);
     rowWeight_.assign(size_t(height_), 0.0);
     rowCdf_.assign(size_t(height_), 0.0);
+    // Luminance dilated to the largest of each texel's 3 × 3 neighbours (u wraps, v clamps):
+    // bilinear lookups spread a bright texel into its neighbours' cells, and without the dilation
+    // their density would be near 0 where the radiance is not, a source of fireflies.
+    std::vector<double> luminance(texels), dilated(texels);
+    for (size_t k = 0; k < texels; ++k) {
+        const float* p = &rgb_[k * 3];
+        luminance[k] = kLuminance[0] * p[0] + kLuminance[1] * p[1] + kLuminance[2] * p[2];
+    }
+    for (int j = 0; j < height_; ++j) {
+        for (int i = 0; i < width_; ++i) {
+            double m = 0.0;
+            for (int dj = -1; dj <= 1; ++dj) {
+                int jj = std::clamp(j + dj, 0, height_ - 1);
+                for (int di = -1; di <= 1; ++di) {
+                    int ii = ((i + di) % width_ + width_) % width_;
+                    m = std::max(m, luminance[size_t(jj) * size_t(width_) + size_t(ii)]);
+                }
+            }
+            dilated[size_t(j) * size_t(width_) + size_t(i)] = m;
+        }
+    }
     for (int j = 0; j < height_; ++j) {
         double omega = (std::cos(kPi * j / height_) - std::cos(kPi * (j + 1) / height_)) * 2.0 * kPi / width_;
         double row = 0.0;
         for (int i = 0; i < width_; ++i) {
-            const float* p = &rgb_[(size_t(j) * size_t(width_) + size_t(i)) * 3];
-            double w = (kLuminance[0] * p[0] + kLuminance[1] * p[1] + kLuminance[2] * p[2]) * omega;
+            double w = dilated[size_t(j) * size_t(width_) + size_t(i)] * omega;
             texelProbability_[size_t(j) * size_t(width_) + size_t(i)] = w;
             row += w;
             columnCdf_[size_t(j) * size_t(width_) + size_t(i)] = row;

@@ -1,8 +1,8 @@
 // Equirectangular environment lighting as burnish maps it ("burnish-latlong"): a world direction
 // d is looked up at e = R_y(−rotation) d, u = 0.5 + atan2(e.x, −e.z) / 2π, v = acos(e.y) / π
 // (row 0 the zenith); radiance is the bilinear lookup of the texels (centres at (i + ½)/W,
-// (j + ½)/H; u wraps, v clamps) times the intensity. Sampling: texels drawn ∝ luminance × solid
-// angle, uniform in φ and cos θ inside the texel.
+// (j + ½)/H; u wraps, v clamps) times the intensity. Sampling: texels drawn ∝ the 3 × 3-dilated
+// luminance × solid angle, uniform in φ and cos θ inside the texel.
 #pragma once
 
 #include "scene.hpp"
