@@ -6,8 +6,8 @@ R / R' the points where the ray from C through p (from C' through p') meets the 
 
 Shapes: ``p`` and ``delta`` are (..., 2) float64 and broadcast; ``h`` is (..., 3)
 float64, a unit half vector in the tangent frame (its z feeds the cancellation-free
-ray ratio of spec eq. (22)). |Δ| < 1 is assumed (callers clamp with
-:func:`burnish.conformance.model.texels.clamp_delta`, spec eq. (19)).
+ray ratio of spec eq. (26)). |Δ| < 1 is assumed (callers clamp with
+:func:`burnish.conformance.model.texels.clamp_delta`, spec eq. (22)).
 """
 
 from __future__ import annotations
@@ -18,8 +18,21 @@ from ._common import as_real, dot2, norm2, quiet, rotate2
 
 MODES = ("none", "linear", "smooth")
 #: Deformation variants for accuracy studies only: "smooth-exact" is D(T_smooth⁻¹(h))
-#: with the Newton inverse of spec eq. (27).
+#: with the Newton inverse of spec eq. (33).
 NONNORMATIVE_MODES = ("smooth-exact",)
+
+#: Cone-point radius of the energy factor (spec §3.5, "Cone points"): where |p' − Δ| ≤ this,
+#: computed from the implementation's own h and Δ, the factor is the direction average
+#: (1 for linear, ∇q = 0 for smooth). Float32 rounding puts p' = C' within ~1e-7 of Δ, so a
+#: radius 100 times that decides the same side in float32 and float64; the disk it covers
+#: is under 1e-5 of the narrowest lobe's area (e = 1e5, width ~3e-3).
+CONE_RADIUS = 1e-5
+
+
+def at_cone_point(h, delta):
+    """|p' − Δ| ≤ CONE_RADIUS: the cone-point rule of spec §3.5 applies. (...) bool."""
+    w = h[..., :2] - delta
+    return norm2(w) <= CONE_RADIUS * CONE_RADIUS
 
 
 def _unit(p):
@@ -31,7 +44,7 @@ def _unit(p):
 
 @quiet
 def warp_linear(p, delta):
-    """Linear warp T(p) = p + (1 - |p|) Δ; paper eq. 3, spec eq. (20).
+    """Linear warp T(p) = p + (1 - |p|) Δ; paper eq. 3, spec eq. (23).
 
     A bijection of the closed disk onto itself for |Δ| < 1: the segment C→R maps
     linearly onto C'→R. Returns (..., 2) float64.
@@ -43,7 +56,7 @@ def warp_linear(p, delta):
 
 @quiet
 def warp_smooth(p, delta):
-    """Smooth warp T(p) = p + sqrt(1 - |p|) Δ; paper eq. 4, spec eq. (21).
+    """Smooth warp T(p) = p + sqrt(1 - |p|) Δ; paper eq. 4, spec eq. (24).
 
     Not a bijection: it folds where 1 - |p| < (Δ·p̂)²/4 and pushes a band of the
     disk past the rim (DESIGN §4). Points with |p| > 1 are outside its domain and
@@ -57,7 +70,7 @@ def warp_smooth(p, delta):
 
 @quiet
 def ray_ratio(h, delta):
-    """t(p') = |R'p'| / |R'C'| in the cancellation-free form of spec eq. (22).
+    """t(p') = |R'p'| / |R'C'| in the cancellation-free form of spec eq. (26).
 
     With w = p' - Δ, c = h.z², k = 1 - |Δ|²:
     t = c / (k - Δ·w + sqrt((Δ·w)² + k |w|²)).
@@ -100,7 +113,7 @@ def ray_ratio_literal(p_prime, delta):
 
 @quiet
 def unwarp_linear(h, delta):
-    """Exact inverse of the linear warp, T⁻¹(p') = p' - t Δ; paper eq. 5, spec eq. (23).
+    """Exact inverse of the linear warp, T⁻¹(p') = p' - t Δ; paper eq. 5, spec eq. (27).
 
     Returns the undeformed disk point p, (..., 2) float64.
     """
@@ -110,7 +123,7 @@ def unwarp_linear(h, delta):
 
 @quiet
 def unwarp_smooth(h, delta):
-    """The normative smooth unwarp A(p') = p' - sqrt(t) Δ; paper eq. 5, spec eq. (24).
+    """The normative smooth unwarp A(p') = p' - sqrt(t) Δ; paper eq. 5, spec eq. (28).
 
     Only an approximation of the inverse of :func:`warp_smooth` (L1 error of D'
     about 0.3–0.8 |Δ|², DESIGN §4); the spec makes it normative because it is what
@@ -124,7 +137,7 @@ def unwarp_smooth(h, delta):
 
 @quiet
 def unwarp_smooth_exact(h, delta, steps=12):
-    """Exact inverse of the smooth warp by safeguarded Newton; spec eq. (27), non-normative.
+    """Exact inverse of the smooth warp by safeguarded Newton; spec eq. (33), non-normative.
 
     Solves f(s) = s² + |p' - sΔ| - 1 = 0 for s = sqrt(1 - |p|) and returns
     p = p' - sΔ. f is convex with f(0) = |p'| - 1 < 0 and f(1) = |p' - Δ| ≥ 0, so the
@@ -170,7 +183,7 @@ def unwarp_smooth_exact(h, delta, steps=12):
 
 @quiet
 def jacobian_linear(p, delta):
-    """det DT of the linear warp at p: J = 1 - Δ·p̂; spec eq. (26) and (28).
+    """det DT of the linear warp at p: J = 1 - Δ·p̂; spec eq. (31) and (37).
 
     J is direction-dependent at p = 0 (a cone point); the value returned there is 1,
     the mean over directions. Returns (...) float64.
@@ -182,7 +195,7 @@ def jacobian_linear(p, delta):
 
 @quiet
 def jacobian_smooth(p, delta):
-    """det DT of the smooth warp at p: J = 1 - Δ·p̂ / (2 sqrt(1 - |p|)); spec eq. (28).
+    """det DT of the smooth warp at p: J = 1 - Δ·p̂ / (2 sqrt(1 - |p|)); spec eq. (37).
 
     Negative in the fold band 1 - |p| < (Δ·p̂)²/4; -inf on the rim unless Δ·p̂ = 0.
     Returns (...) float64.
@@ -194,12 +207,13 @@ def jacobian_smooth(p, delta):
 
 @quiet
 def jacobian_unwarp_smooth(h, delta):
-    """det DA(p') of the normative smooth unwarp, 1 - Δ·∇sqrt(t); spec eq. (26).
+    """det DA(p') of the normative smooth unwarp, 1 - Δ·∇sqrt(t); spec eq. (31).
 
     With m = k - Δ·w + q, q = sqrt((Δ·w)² + k|w|²) and c = 1 - |p'|²:
     ∇t = (-2p' m - c ∇m) / m², ∇m = -Δ + ((Δ·w) Δ + k w) / q, ∇sqrt(t) = ∇t / (2 sqrt(t)).
-    At p' = C' (q = 0) t has a cone point; the value returned there is the one for
-    ∇q = 0 (direction average). Grows like 1/sqrt(c) towards the rim.
+    At p' = C' (q = 0) t has a cone point; within ``CONE_RADIUS`` of it the value
+    returned is the one for ∇q = 0 (direction average, spec §3.5). Grows like 1/sqrt(c)
+    towards the rim.
     Returns (...) float64.
     """
     h, delta = as_real(h, delta)
@@ -210,8 +224,9 @@ def jacobian_unwarp_smooth(h, delta):
     a = dot2(delta, w)
     q = np.sqrt(a * a + k * norm2(w))
     m = k - a + q
-    safe_q = np.where(q > 0.0, q, 1.0)
-    grad_q = np.where((q > 0.0)[..., None],
+    regular = (q > 0.0) & ~at_cone_point(h, delta)
+    safe_q = np.where(regular, q, 1.0)
+    grad_q = np.where(regular[..., None],
                       (a[..., None] * delta + k[..., None] * w) / safe_q[..., None], 0.0)
     grad_m = -delta + grad_q
     grad_t = (-2.0 * p_prime * m[..., None] - c[..., None] * grad_m) / (m * m)[..., None]
@@ -222,7 +237,7 @@ def jacobian_unwarp_smooth(h, delta):
 
 @quiet
 def unwarp(h, delta, mode):
-    """U(p') of spec eq. (25) for ``mode`` in {"none", "linear", "smooth"}."""
+    """U(p') of spec eq. (29) for ``mode`` in {"none", "linear", "smooth"}."""
     if mode == "none":
         return as_real(h)[..., :2]
     if mode == "linear":
@@ -236,7 +251,7 @@ def unwarp(h, delta, mode):
 
 @quiet
 def energy_factor(h, delta, mode):
-    """The energy-conserving factor of spec eq. (26) at h (1 for mode "none").
+    """The energy-conserving factor of spec eq. (31) at h (1 for mode "none").
 
     linear: 1 / J_lin(T⁻¹(p')); smooth: |det DA(p')|; smooth-exact (non-normative):
     1 / |J_smooth(T_smooth⁻¹(p'))|. Returns (...) float64.
@@ -246,11 +261,10 @@ def energy_factor(h, delta, mode):
     if mode == "linear":
         h, delta = as_real(h, delta)
         p = unwarp_linear(h, delta)
-        # At p' = C' exactly, T⁻¹ gives 0 only up to rounding of t, and the direction of
-        # that rounding residue would pick an arbitrary side of the cone point; the spec
-        # fixes J = 1 there (the mean of J over directions).
-        at_centre = np.all(h[..., :2] == delta, axis=-1)
-        return np.where(at_centre, 1.0, 1.0 / jacobian_linear(p, delta))
+        # Near p' = C', T⁻¹ gives 0 only up to rounding of t, and the direction of that
+        # rounding residue would pick an arbitrary side of the cone point; the spec fixes
+        # J = 1 (the mean of J over directions) within CONE_RADIUS of C' (§3.5).
+        return np.where(at_cone_point(h, delta), 1.0, 1.0 / jacobian_linear(p, delta))
     if mode == "smooth":
         return np.abs(jacobian_unwarp_smooth(h, delta))
     if mode == "smooth-exact":
@@ -260,14 +274,14 @@ def energy_factor(h, delta, mode):
 
 @quiet
 def d_deformed(h, delta, d, mode, rotation=0.0, energy_conserving=False):
-    """The deformed distribution D'(h) = D(R(-θ) U(p')); spec eq. (25) (and (26) when flagged).
+    """The deformed distribution D'(h) = D(R(-θ) U(p')); spec eq. (29) (and (30) when flagged).
 
     Parameters
     ----------
     h : (..., 3) float64
         Unit half vector in the tangent frame.
     delta : (..., 2) float64
-        Clamped perturbation Δ in the tangent frame (spec eq. (16)–(19)).
+        Clamped perturbation Δ in the tangent frame (spec eq. (18)–(22)).
     d : callable
         A distribution of :mod:`.distributions` with its parameters bound, ``d(p)``,
         where p is in the anisotropy frame.

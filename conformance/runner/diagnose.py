@@ -11,7 +11,7 @@ the deliberately wrong renders of ``conformance/tests/test_conform_diagnose.py``
   base level;
 - **a systematic shift**: nearly all failing pixels err in one direction (:data:`ONE_SIDED`):
   an energy-level error (normalization, Fresnel, intensity or unit of a light or the
-  environment, an sRGB decode of a linear map such as the scratch map, eq. (16)).
+  environment, an sRGB decode of a linear map such as the scratch map, eq. (18)).
 
 The image rules cannot tell a mipmapped scratch map from a wrong one: mipmapping does not blur the
 image, it shortens Δ where the map is minified. So :func:`diagnose_by_rendering` also renders the
@@ -87,7 +87,7 @@ def diagnose(reference, candidate, fail, coverage=None) -> list[str]:
         causes.append(f"a systematic shift: {max(brighter, 1 - brighter):.0%} of the failing pixels are "
                       f"{'brighter' if brighter > 0.5 else 'darker'} (median ×{factor:.3g}); an energy-level "
                       "error (normalization, Fresnel, light or environment intensity), a linear map "
-                      "(the scratch map, eq. (16)) decoded as sRGB, or, lit by an environment, prefiltered "
+                      "(the scratch map, eq. (18)) decoded as sRGB, or, lit by an environment, prefiltered "
                       "lookups that spread a bright source into its surroundings?")
     return causes
 
@@ -102,7 +102,7 @@ FAULTS = {
     "srgb-scratch-map": ({}, "srgb-scratch-map",
                          "the scratch map decoded as sRGB: the image matches the reference viewer with an sRGB-decoded "
                          "scratch map (fail share {fault:.2%} against it, {ref:.2%} against the reference); read it as "
-                         "linear data (eq. (16))"),
+                         "linear data (eq. (18))"),
 }
 #: A fault is named when the candidate's interior fail share against the fault's render is below
 #: this fraction of its fail share against the reference.

@@ -21,25 +21,15 @@ uniform vec4 u_Camera_eye;
 
 out vec4 o_color;
 
-// World (T, B, N) after the core normal map (spec eq. (1); DESIGN §3: the scratch map never
-// tilts this frame under `mdf`). Back faces of double-sided materials flip all three axes.
+// World (T, B, N) after the core normal map (spec §3.1, eq. (1), (2); frame.glsl). The scratch
+// map never tilts this frame under `mdf`.
 mat3 shadingFrame(vec2 uv0, vec2 uv1)
 {
-    vec3 n = normalize(v_normal);
-    vec3 t = v_tangent.xyz - n * dot(n, v_tangent.xyz);
-    // A missing or degenerate tangent: any perpendicular keeps the frame orthonormal.
-    if (!(dot(t, t) > 1e-12)) t = abs(n.x) < 0.9 ? cross(n, vec3(1.0, 0.0, 0.0)) : cross(n, vec3(0.0, 1.0, 0.0));
-    t = normalize(t);
-    float w = v_tangent.w < 0.0 ? -1.0 : 1.0;
-    // cross(-n, -t) = cross(n, t), so the bitangent sign flips too: all three axes reverse and a
-    // texel describes the same micro-geometry seen from behind (spec §3.1).
-    if (!gl_FrontFacing) { n = -n; t = -t; w = -w; }
+    mat3 frame = vertexFrame(v_normal, v_tangent, gl_FrontFacing);
 #if defined(HAS_NORMAL_MAP)
-    vec3 b0 = cross(n, t) * w;
-    n = normalize(mat3(t, b0, n) * materialNormal(uv0, uv1));
-    t = normalize(t - n * dot(n, t));
+    frame = normalMappedFrame(frame, materialNormal(uv0, uv1));
 #endif
-    return mat3(t, cross(n, t) * w, n);
+    return frame;
 }
 
 void main()

@@ -1,4 +1,4 @@
-// burnish-cpp-bench: BRDF evaluations per second of thread CPU time, one thread, of BRDF_Scratched (spec eq. (15))
+// burnish-cpp-bench: BRDF evaluations per second of thread CPU time, one thread, of BRDF_Scratched (spec eq. (17))
 // on the inputs of conformance/vectors/brdf.json (every brdf case, cycled), in float and double.
 // A benchmark: it prints figures and exits 0; nothing is asserted about speed.
 //   burnish-cpp-bench conformance/vectors/brdf.json

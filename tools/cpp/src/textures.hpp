@@ -2,7 +2,7 @@
 // modes of the texture's sampler, texel (i, j) centred at ((i + ½)/W, (j + ½)/H) with j from the
 // top row, no mipmaps. Stored values are decoded per slot before filtering, as a GPU does with
 // sRGB and UNORM textures: sRGB → linear (IEC 61966-2-1) for base colour and emissive, c/(2^b − 1)
-// for everything else (eq. (16) is affine, so the scratch and normal maps decode after filtering).
+// for everything else (eq. (18) is affine, so the scratch and normal maps decode after filtering).
 #pragma once
 
 #include "scene.hpp"

@@ -1,6 +1,6 @@
 // Checks of the math library beyond the stored vectors: the normalizations of spec §3.2, the
-// warps' inverses (eq. (20)–(24), (27)), the samplers' densities (eq. (28), (31)–(33)) and the
-// fallback roughness (eq. (29)), each in the configuration its name gives.
+// warps' inverses (eq. (23)–(28), (33)), the samplers' densities (eq. (37), (34)–(36)) and the
+// fallback roughness (eq. (40)), each in the configuration its name gives.
 
 #include "burnish/burnish.hpp"
 
@@ -87,8 +87,8 @@ void inverses()
             worstExact = std::max(worstExact, length(back - h.xy()));
         }
     }
-    check(worstLin < 1e-12, "T_lin⁻¹(T_lin(p)) = p, eq. (23) exact inverse of eq. (20), |Δ| ≤ 0.99", worstLin, 1e-12);
-    check(worstExact < 1e-9, "eq. (27) inverts T_smooth (eq. (21)) where it does not fold, |Δ| ≤ 0.99", worstExact, 1e-9);
+    check(worstLin < 1e-12, "T_lin⁻¹(T_lin(p)) = p, eq. (27) exact inverse of eq. (23), |Δ| ≤ 0.99", worstLin, 1e-12);
+    check(worstExact < 1e-9, "eq. (33) inverts T_smooth (eq. (24)) where it does not fold, |Δ| ≤ 0.99", worstExact, 1e-9);
 }
 
 // A sampler's density against its samples: a 16 × 16 histogram of p' = h'.xy over [−1, 1]²
@@ -137,11 +137,11 @@ void samplers()
             if (expected[b] >= 50) worstZ = std::max(worstZ, std::abs(observed[b] - expected[b]) / (std::sqrt(expected[b]) + 0.01 * expected[b]));
         }
         // z ≤ 5 per bin: with ≤ 256 bins a correct sampler exceeds it with probability ~1e-4; a
-        // wrong pdf (e.g. without z(p')/z(p) of eq. (28)) moves whole bins by far more.
-        check(worstZ < 5.0, std::string(c.name) + ": histogram vs ∫pdf dω per bin (eq. (28)), worst z", worstZ, 5.0);
+        // wrong pdf (e.g. without z(p')/z(p) of eq. (37)) moves whole bins by far more.
+        check(worstZ < 5.0, std::string(c.name) + ": histogram vs ∫pdf dω per bin (eq. (37)), worst z", worstZ, 5.0);
         double share = double(kept) / n;
         check(std::abs(total - share) < 5e-3, std::string(c.name) + ": ∫pdf dω = share of kept samples", std::abs(total - share), 5e-3);
-        check(worstPdf < 1e-6, std::string(c.name) + ": pdfDeformed(h') = the sampler's pdf (eq. (28))", worstPdf, 1e-6);
+        check(worstPdf < 1e-6, std::string(c.name) + ": pdfDeformed(h') = the sampler's pdf (eq. (37))", worstPdf, 1e-6);
     }
 }
 
@@ -154,12 +154,12 @@ void hardCases()
     float rim = D_Deformed(Vec3<float>{1.0f, 0.0f, 1e-6f}, Vec2<float>{0.3f, 0.0f}, 0.f, flat, Deformation::Linear, false);
     check(std::abs(rim - 1.0f / kTwoPi<float>) < 1e-6f, "AS e=0 next to the rim (h_z=1e-6, float): D' = 1/2π (§4.6)", rim, 1.0 / kTwoPi<double>);
     Vec3<float> f = BRDF_Scratched(Vec3<float>{0.6f, 0.0f, 0.8f}, Vec3<float>{-0.6f, 0.0f, -0.8f}, ShadingInputs<float>{});
-    check(f.x == 0 && f.y == 0 && f.z == 0, "l = −v: f = 0 (eq. (15))", f.x, 0);
+    check(f.x == 0 && f.y == 0 && f.z == 0, "l = −v: f = 0 (eq. (17))", f.x, 0);
     Vec2<double> clamped = scratchDelta(Vec3<double>{1.0, 1.0 / 255, 1.0 / 255}, 1.0);
-    check(std::abs(length(clamped) - 0.99) < 1e-12, "non-unit texel (255,128,128): |Δ| clamped to 0.99 (eq. (19))", length(clamped), 0.99);
+    check(std::abs(length(clamped) - 0.99) < 1e-12, "non-unit texel (255,128,128): |Δ| clamped to 0.99 (eq. (22))", length(clamped), 0.99);
     double r = fallbackRoughness(Distribution::AshikhminShirley, 1000.0, 20.0);
-    check(std::abs(r - 0.3407) < 1e-4, "fallback roughness of e=(1000,20) = 0.3407 (eq. (29), §2 example)", r, 0.3407);
-    check(fallbackRoughness(Distribution::AshikhminShirley, 0.0, 0.0) == 1.0, "fallback roughness of e=0 = 1 (eq. (29))", fallbackRoughness(Distribution::AshikhminShirley, 0.0, 0.0), 1.0);
+    check(std::abs(r - 0.3407) < 1e-4, "fallback roughness of e=(1000,20) = 0.3407 (eq. (40), §2 example)", r, 0.3407);
+    check(fallbackRoughness(Distribution::AshikhminShirley, 0.0, 0.0) == 1.0, "fallback roughness of e=0 = 1 (eq. (40))", fallbackRoughness(Distribution::AshikhminShirley, 0.0, 0.0), 1.0);
 }
 
 }  // namespace

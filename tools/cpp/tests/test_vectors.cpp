@@ -152,7 +152,7 @@ double fileRtol(const json& doc)
     return kFileRtolDefault;
 }
 
-// ---------------------------------------------------------------- texels, eq. (16)–(19)
+// ---------------------------------------------------------------- texels, eq. (18)–(22)
 
 template <typename T>
 Vec2<T> texelDelta(const json& c)
@@ -187,7 +187,7 @@ void runTexels(const json& cases, double rtol)
     }
 }
 
-// ---------------------------------------------------------------- warps, eq. (22)–(26)
+// ---------------------------------------------------------------- warps, eq. (26)–(31)
 
 void runWarps(const json& cases, double rtol)
 {
@@ -230,7 +230,7 @@ void runWarps(const json& cases, double rtol)
     }
 }
 
-// ---------------------------------------------------------------- brdf, eq. (10)–(15)
+// ---------------------------------------------------------------- brdf, eq. (12)–(17)
 
 struct BrdfCase {
     ShadingInputs<double> in;
@@ -436,9 +436,9 @@ void runGgxParameters(const json& cases, double rtol)
             strength = c["anisotropy"].value("anisotropyStrength", 0.0);
             rotation = c["anisotropy"].value("anisotropyRotation", 0.0);
         }
-        Vec2<double> a = ggxAlphas(c.at("roughness").get<double>(), strength);   // eq. (8)
+        Vec2<double> a = ggxAlphas(c.at("roughness").get<double>(), strength);   // eq. (9)
         Vec2<double> floored{std::max(a.x, kAlphaMin<double>), std::max(a.y, kAlphaMin<double>)};   // §3.2
-        Vec2<double> axis{std::cos(rotation), std::sin(rotation)};   // eq. (37) without a texture: θ = anisotropyRotation
+        Vec2<double> axis{std::cos(rotation), std::sin(rotation)};   // eq. (10) without a texture: θ = anisotropyRotation
         double e = std::max({relErr(a.x, c.at("alphaT").get<double>()), relErr(a.y, c.at("alphaB").get<double>()),
                              relErr(floored.x, c["alphaFloored"][0].get<double>()), relErr(floored.y, c["alphaFloored"][1].get<double>()),
                              length(axis - v2(c.at("axis")))});

@@ -1,5 +1,5 @@
 // The three microfacet distributions of spec §3.2, as functions of a disk point p = (x, y) in
-// the anisotropy frame (spec eq. (3)); every D is 0 on and outside the rim.
+// the anisotropy frame (spec eq. (4)); every D is 0 on and outside the rim.
 #pragma once
 
 #include "common.hpp"
@@ -13,7 +13,7 @@ namespace burnish {
 // float32 underflow and D becomes ∞ · 0.
 template <typename T> constexpr T kAlphaMin = T(1e-4);
 
-// L(s) = log1p(−s) / s on [0, 1), L(0) = −1; spec eq. (5). std::log1p is accurate in float and
+// L(s) = log1p(−s) / s on [0, 1), L(0) = −1; spec eq. (6). std::log1p is accurate in float and
 // double, so no series is needed here (GLSL has no log1p and needs one, spec §4.2).
 template <typename T>
 inline T log1pRatio(T s)
@@ -22,12 +22,12 @@ inline T log1pRatio(T s)
 }
 
 // Every D takes the disk point p and its z² = 1 − |p|². Callers that know z² more accurately
-// than 1 − |p|² (from the 3D half vector, spec eq. (22), or through the unwarp, warp.hpp
+// than 1 − |p|² (from the 3D half vector, spec eq. (26), or through the unwarp, warp.hpp
 // unwarpZ2) pass it; the two-argument forms compute it from p. Near the rim 1 − |p|² rounds to 0
 // in float32 below h_z ≈ 2.4e-4, where GGX and an Ashikhmin–Shirley axis of exponent 0 do not
 // vanish (spec §4.6 "next to the rim").
 
-// Ashikhmin & Shirley 2000 (paper eq. 1); spec eq. (4) in the required form (5).
+// Ashikhmin & Shirley 2000 (paper eq. 1); spec eq. (5) in the required form (5).
 // p: disk point in the anisotropy frame; ex, ey in [0, 1e5].
 template <typename T>
 inline T D_AshikhminShirley(Vec2<T> p, T z2, T ex, T ey)
@@ -48,7 +48,7 @@ inline T D_AshikhminShirley(Vec2<T> p, T ex, T ey)
     return D_AshikhminShirley(p, T(1) - dot(p, p), ex, ey);
 }
 
-// Ward 1992 in the Beckmann-normalized form of Walter 2005; spec eq. (6). Widths below
+// Ward 1992 in the Beckmann-normalized form of Walter 2005; spec eq. (7). Widths below
 // kAlphaMin are raised to it (spec §3.2).
 template <typename T>
 inline T D_Ward(Vec2<T> p, T z2, T ax, T ay)
@@ -64,7 +64,7 @@ inline T D_Ward(Vec2<T> p, T z2, T ax, T ay)
 }
 
 // Anisotropic GGX (Trowbridge–Reitz, Walter et al. 2007) as in KHR_materials_anisotropy;
-// spec eq. (7). at, ab: α_t along x_a, α_b along y_a; raised to kAlphaMin (spec §3.2).
+// spec eq. (8). at, ab: α_t along x_a, α_b along y_a; raised to kAlphaMin (spec §3.2).
 template <typename T>
 inline T D_GGX(Vec2<T> p, T z2, T at, T ab)
 {
@@ -93,7 +93,7 @@ inline T D_GGX(Vec2<T> p, T at, T ab)
 enum class Distribution { AshikhminShirley, Ward, GGX };
 
 // The material's lobe: the distribution and its two parameters, (e_x, e_y), (α_x, α_y) or
-// (α_t, α_b) (spec §3.2; the GGX widths from eq. (8), not a roughness).
+// (α_t, α_b) (spec §3.2; the GGX widths from eq. (9), not a roughness).
 template <typename T>
 struct Lobe {
     Distribution distribution = Distribution::AshikhminShirley;

@@ -1,4 +1,4 @@
-// The shading frame and the anisotropy axes, spec §3.1 eq. (1), (2), (36).
+// The shading frame and the anisotropy axes, spec §3.1 eq. (1), (3), (2).
 #pragma once
 
 #include "common.hpp"
@@ -40,7 +40,7 @@ inline Vec3<T> orthogonalTangent(Vec3<T> t, Vec3<T> n)
     return normalize(r);
 }
 
-// The shading frame of spec eq. (36) (eq. (2) after the renumbering). n0, t0: interpolated
+// The shading frame of spec eq. (2). n0, t0: interpolated
 // NORMAL and TANGENT.xyz; w: interpolated TANGENT.w, of which only the sign counts (w = −1 where
 // negative, +1 otherwise); front: false on the back face of a double-sided material, where the
 // front face's frame, guard included, is reflected through the origin as a whole (spec §3.1);
@@ -68,7 +68,7 @@ inline Frame<T> shadingFrame(Vec3<T> n0, Vec3<T> t0, T w, bool front, const Vec3
     return frame;
 }
 
-// x_a = cos θ T + sin θ B, y_a = −sin θ T + cos θ B; spec eq. (2).
+// x_a = cos θ T + sin θ B, y_a = −sin θ T + cos θ B; spec eq. (3).
 template <typename T>
 inline void anisotropyAxes(const Frame<T>& frame, T theta, Vec3<T>& xa, Vec3<T>& ya)
 {

@@ -1,5 +1,5 @@
 // Samplers of the three distributions and of the deformed distribution, and their densities;
-// spec §3.7 eq. (28), (31)–(33), (38), with the float32 care of spec §4.4.
+// spec §3.7 eq. (37), (34)–(36), (38), with the float32 care of spec §4.4.
 // Each sampler maps u ∈ [0, 1)² to a unit half vector in the anisotropy frame.
 #pragma once
 
@@ -42,12 +42,12 @@ inline Vec3<T> fromTan2(Vec2<T> phi, T tan2)
 }
 }  // namespace detail
 
-// Ashikhmin & Shirley 2000 §3; spec eq. (31). pdf_ω = D_AS (per solid angle, not D h_z).
+// Ashikhmin & Shirley 2000 §3; spec eq. (34). pdf_ω = D_AS (per solid angle, not D h_z).
 template <typename T>
 inline HalfVectorSample<T> sampleAshikhminShirley(T u1, T u2, T ex, T ey)
 {
     Vec2<T> phi = detail::azimuth(u1, std::sqrt(ey + T(1)), std::sqrt(ex + T(1)));
-    // cos φ pairs with √(e_y + 1) cos 2πu₁ and sin φ with √(e_x + 1) sin 2πu₁ (eq. (31)).
+    // cos φ pairs with √(e_y + 1) cos 2πu₁ and sin φ with √(e_x + 1) sin 2πu₁ (eq. (34)).
     T eps = ex * phi.x * phi.x + ey * phi.y * phi.y;
     // cos θ = (1 − u₂)^(1/(ε+1)) = e^g, g = u₂ L(u₂) / (ε + 1) ≤ 0; 1 − cos θ = −expm1(g) (§4.4).
     T g = u2 * log1pRatio(u2) / (eps + T(1));
@@ -61,7 +61,7 @@ inline HalfVectorSample<T> sampleAshikhminShirley(T u1, T u2, T ex, T ey)
     return s;
 }
 
-// Walter 2005; spec eq. (32). pdf_ω = D_Ward h_z.
+// Walter 2005; spec eq. (35). pdf_ω = D_Ward h_z.
 template <typename T>
 inline HalfVectorSample<T> sampleWard(T u1, T u2, T ax, T ay)
 {
@@ -77,7 +77,7 @@ inline HalfVectorSample<T> sampleWard(T u1, T u2, T ax, T ay)
     return s;
 }
 
-// Walter et al. 2007 eq. 35–36, anisotropic; spec eq. (33). pdf_ω = D_GGX h_z.
+// Walter et al. 2007 eq. 35–36, anisotropic; spec eq. (36). pdf_ω = D_GGX h_z.
 template <typename T>
 inline HalfVectorSample<T> sampleGGX(T u1, T u2, T at, T ab)
 {
@@ -115,7 +115,7 @@ inline T pdfDistribution(Vec3<T> hA, const Lobe<T>& lobe)
 
 // Sampling the deformed distribution (spec §3.7, §4.4 steps 1–3): draw h, turn it into the
 // shading frame by R(θ), push p = h.xy through the forward warp of the mode, lift p' to h' and
-// give pdf_ω(h') = pdf_ω(h) z(p') / (z(p) |J_T(p)|); spec eq. (28). The non-normative
+// give pdf_ω(h') = pdf_ω(h) z(p') / (z(p) |J_T(p)|); spec eq. (37). The non-normative
 // SmoothExact mode samples with the smooth forward warp, as the normative Smooth does.
 template <typename T>
 inline HalfVectorSample<T> sampleDeformed(T u1, T u2, const Lobe<T>& lobe, T theta, Vec2<T> delta,
@@ -154,7 +154,7 @@ inline HalfVectorSample<T> sampleDeformed(T u1, T u2, const Lobe<T>& lobe, T the
 }
 
 // pdf_ω(h') of sampleDeformed at a given h' (for multiple importance sampling): the preimage p by
-// eq. (23) (linear) or the exact inverse eq. (27) (smooth), then eq. (28).
+// eq. (27) (linear) or the exact inverse eq. (33) (smooth), then eq. (37).
 template <typename T>
 inline T pdfDeformed(Vec3<T> hp, const Lobe<T>& lobe, T theta, Vec2<T> delta, Deformation mode)
 {
