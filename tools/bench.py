@@ -95,4 +95,10 @@ def _add_viewer(sub) -> None:
     add(sub)
 
 
-BENCHMARKS = [_add_scratches, _add_viewer]
+def _add_tradeoff(sub) -> None:
+    from burnish.viewer.tradeoff import add
+
+    add(sub)
+
+
+BENCHMARKS = [_add_scratches, _add_viewer, _add_tradeoff]

@@ -2,6 +2,8 @@
 // Included only by programs of materials with EXT_materials_scratched_anisotropy under the `mdf`
 // technique with a linear or smooth deformation (`none` needs none of it); each mode compiles
 // only its own functions, the Jacobian of the unwarp only with ENERGY_CONSERVING. No uniforms.
+// UNWARP_SMOOTH_NEWTON_STEPS=N (a value define) swaps the normative smooth unwarp for N steps of
+// the exact inverse (non-normative, for the accuracy study only).
 
 // Disk points live in the (T, B) tangent frame; Δ is clamped to |Δ| ≤ 0.99 (spec eq. (19)).
 
@@ -82,11 +84,37 @@ float jacobianSmooth(vec2 p, vec2 delta)
 }
 #endif
 
+#if defined(DEFORMATION_SMOOTH) && defined(UNWARP_SMOOTH_NEWTON_STEPS)
+// Non-normative comparison variant (the speed/error study, `burnish bench tradeoff`): the exact
+// inverse of the smooth warp by safeguarded Newton, spec eq. (27), as the model's
+// unwarp_smooth_exact. Solves f(s) = s² + |p' − sΔ| − 1 = 0 on [0, 1] (convex, f(0) ≤ 0 ≤ f(1))
+// from s = √t of eq. (5), keeping a bracket and bisecting when a step leaves it. Returns s.
+float unwarpSmoothNewton(vec3 h, vec2 delta)
+{
+    float lo = 0.0, hi = 1.0;
+    float s = sqrt(clamp(rayRatio(h, delta), 0.0, 1.0));
+    for (int i = 0; i < UNWARP_SMOOTH_NEWTON_STEPS; ++i) {
+        vec2 q = h.xy - s * delta;
+        float qlen = length(q);
+        float f = s * s + qlen - 1.0;
+        if (f < 0.0) lo = s;
+        if (f > 0.0) hi = s;
+        // f is not differentiable where q = 0 (p at the centre): the left slope, as the model.
+        float df = 2.0 * s - (qlen > 0.0 ? dot(delta, q) / qlen : 0.0);
+        float step = f == 0.0 ? s : s - f / df;
+        s = (step >= lo && step <= hi) ? step : 0.5 * (lo + hi);
+    }
+    return s;
+}
+#endif
+
 // U(p') of spec eq. (25) for the compiled mode, as (p, z2) with z2 = 1 − |p|².
 vec3 unwarp(vec3 h, vec2 delta)
 {
 #if defined(DEFORMATION_LINEAR)
     float s = rayRatio(h, delta);
+#elif defined(UNWARP_SMOOTH_NEWTON_STEPS)
+    float s = unwarpSmoothNewton(h, delta);
 #else
     float s = sqrt(max(rayRatio(h, delta), 0.0));
 #endif
@@ -118,6 +146,8 @@ float energyFactor(vec3 h, vec2 delta, vec2 p)
 {
 #if defined(DEFORMATION_LINEAR)
     return 1.0 / jacobianLinear(p, delta);
+#elif defined(UNWARP_SMOOTH_NEWTON_STEPS)
+    return 1.0 / abs(jacobianSmooth(p, delta));  // the exact inverse: 1/|det DT(p)|
 #else
     return abs(jacobianUnwarpSmooth(h, delta));
 #endif

@@ -9,10 +9,12 @@
 #include "environment.glsl"
 
 uniform int u_Environment_sampleCount;    // specular samples per shading point
-
-// Křivánek & Colbert 2008 eq. (13): one level of bias, so neighbouring samples' footprints
-// overlap a little and few samples stay smooth.
-const float FIS_LOD_BIAS = 1.0;
+#if !defined(USE_IBL_UNFILTERED)
+// Křivánek & Colbert 2008 eq. (13) add a bias of about one level, so that neighbouring
+// samples' footprints overlap and few samples stay smooth; renderer.py sets it
+// (RenderSettings.lod_bias).
+uniform float u_Environment_lodBias;
+#endif
 // The equirect texel shrinks like sin θ towards the poles; below this the pole row's texels are
 // treated as this size (the row is one point anyway).
 const float EQUIRECT_MIN_SIN = 1e-3;
@@ -21,10 +23,14 @@ const float EQUIRECT_MIN_SIN = 1e-3;
 // Ω_s = 1/(N pdf) and Ω_p = 2π² sin θ/(W H), the solid angle of an equirect texel at d.
 float filteredLod(float pdfL, vec3 d)
 {
+#if defined(USE_IBL_UNFILTERED)
+    return 0.0;  // unfiltered importance sampling: bilinear lookups of level 0, as the reference
+#else
     float sinTheta = max(sqrt(max(1.0 - d.y * d.y, 0.0)), EQUIRECT_MIN_SIN);
     float omegaS = 1.0 / (float(u_Environment_sampleCount) * pdfL);
     float omegaP = 2.0 * PI * PI * sinTheta / (u_Environment_size.x * u_Environment_size.y);
-    return clamp(0.5 * log2(omegaS / omegaP) + FIS_LOD_BIAS, 0.0, u_Environment_maxLod);
+    return clamp(0.5 * log2(omegaS / omegaP) + u_Environment_lodBias, 0.0, u_Environment_maxLod);
+#endif
 }
 
 // The i-th point of the N-point Hammersley set, (radical inverse of i, (i + ½)/N): the same set
