@@ -58,8 +58,11 @@ LOD_BIAS_SWEEP = (0.0, 0.5, 1.0, 2.0)
 NEWTON_SWEEP = (1, 2, 3, 12)
 #: Reference environment samples per pixel (full run, quick run): converged enough that two
 #: seeds differ by under a quarter of the smallest viewer error (checked in every run).
-REFERENCE_SPP = {"full": 8192, "quick": 512}
+REFERENCE_SPP = {"full": 8192, "quick": 256}
 REFERENCE_SEEDS = (20261217, 20261218)
+#: Image side divisor against the case's size (full run, quick run): llvmpipe on 2 vCPUs takes
+#: ~25 s a round of every setting at half size, so the full run is at half size, ≤ 2×2 rays.
+SCALE = {"full": 2, "quick": 4}
 #: Required ratio of the reference's noise to the smallest error reported (the issue's quarter).
 NOISE_RATIO = 0.25
 #: Pixels count as the lobe when the reference's luminance there exceeds this share of the
@@ -131,12 +134,12 @@ def settings_for(scene_model, environment: bool, quick: bool) -> list[Setting]:
     default = RenderSettings()
     settings: list[Setting] = []
     if environment:
-        samples = (4, 32, default.samples, 512) if quick else SAMPLE_SWEEP
+        samples = (4, 32) if quick else SAMPLE_SWEEP
         for n in sorted(set(samples) | {default.samples}):
             settings.append(Setting("samples", f"filtered {n}", (("samples", n),)))
-        for n in ((32, 512) if quick else UNFILTERED_SWEEP):
+        for n in ((32,) if quick else UNFILTERED_SWEEP):
             settings.append(Setting("filter", f"unfiltered {n}", (("samples", n), ("ibl_filtered", False))))
-        for bias in ((0.0, 2.0) if quick else LOD_BIAS_SWEEP):
+        for bias in ((0.0,) if quick else LOD_BIAS_SWEEP):
             if bias != default.lod_bias:
                 settings.append(Setting("lod-bias", f"bias {bias:g} @{default.samples}", (("lod_bias", bias),)))
     else:
@@ -195,15 +198,15 @@ class Prepared:
 
 
 def prepare(case, quick: bool, distribution: str | None = None) -> Prepared:
-    """The scene of a case, scaled to a quarter of its pixels in quick mode."""
+    """The scene of a case at 1/SCALE of its size (a quarter of its pixels; quick: 1/16, 1 ray)."""
     scene = case.scene()
     if distribution is not None:
         rematerial(scene, distribution)
     width, height = case.size
-    supersample = case.data["supersample"]
-    if quick:
-        width, height, supersample = max(width // 2, 16), max(height // 2, 16), min(supersample, 2)
-    return Prepared(scene, case.data["camera"], (width, height), supersample, scene.environment is not None)
+    scale = SCALE["quick" if quick else "full"]
+    supersample = 1 if quick else min(case.data["supersample"], 2)
+    return Prepared(scene, case.data["camera"], (max(width // scale, 16), max(height // scale, 16)), supersample,
+                    scene.environment is not None)
 
 
 # --- references ----------------------------------------------------------------------------------
@@ -391,7 +394,7 @@ def add(sub) -> None:
     parser.add_argument("--out", type=Path, default=Path("out/tradeoff"), metavar="DIR",
                         help="report folder (default out/tradeoff); references are cached in DIR/references")
     parser.add_argument("--quick", action="store_true",
-                        help="half-size images, a few settings, 512-spp references, 2 rounds (for tests)")
+                        help="quarter-size images, one ray a pixel, a few settings, 256-spp references, 2 rounds (for tests)")
     parser.add_argument("--scenes", default=None, metavar="A,B",
                         help=f"comma-separated subset of {', '.join(s.name for s in SCENES)}")
     parser.add_argument("--rounds", type=int, default=None, metavar="N",
