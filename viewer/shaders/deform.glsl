@@ -63,16 +63,19 @@ float jacobianLinear(vec2 p, vec2 delta)
 #endif
 
 #if defined(DEFORMATION_SMOOTH)
-// Paper eq. 4; spec eq. (21). Forward warp, used by the environment sampler (|p| ≤ 1).
-vec2 warpSmooth(vec2 p, vec2 delta)
-{
-    return p + sqrt(max(1.0 - length(p), 0.0)) * delta;
-}
-
 // The normative smooth unwarp A(p') = p' − √t Δ; paper eq. 5, spec eq. (24).
 vec2 unwarpSmooth(vec3 h, vec2 delta)
 {
     return h.xy - sqrt(max(rayRatio(h, delta), 0.0)) * delta;
+}
+#endif
+
+#if defined(DEFORMATION_SMOOTH) && defined(UNWARP_SMOOTH_NEWTON_STEPS)
+// Paper eq. 4; spec eq. (21). Forward warp: the environment sampler of the exact-inverse variant
+// (|p| ≤ 1), whose D' it samples exactly.
+vec2 warpSmooth(vec2 p, vec2 delta)
+{
+    return p + sqrt(max(1.0 - length(p), 0.0)) * delta;
 }
 
 // det DT of the smooth warp, 1 − Δ·p̂ / (2√(1 − |p|)); spec eq. (28). Negative in the fold band.
@@ -121,8 +124,7 @@ vec3 unwarp(vec3 h, vec2 delta)
     return vec3(h.xy - s * delta, unwarpedZ2(h, delta, s));
 }
 
-#if defined(ENERGY_CONSERVING)
-#if defined(DEFORMATION_SMOOTH)
+#if defined(DEFORMATION_SMOOTH) && (defined(ENERGY_CONSERVING) || defined(USE_IBL))
 // det DA(p') = 1 − Δ·∇√t of the normative unwarp; spec eq. (26). With m = k − (a − q):
 // ∇m = ((a − q)Δ + k w)/q, ∇t = (−2p' m − c ∇m)/m², ∇√t = ∇t/(2√t). At p' = C' (q = 0) the
 // cone point takes ∇q = 0 (∇m = −Δ), as the reference model does. Grows like 1/√c at the rim.
@@ -139,6 +141,42 @@ float jacobianUnwarpSmooth(vec3 h, vec2 delta)
     return 1.0 - dot(delta, gradT) / (2.0 * sqrt(t));
 }
 #endif
+
+#if defined(DEFORMATION_SMOOTH) && defined(USE_IBL) && !defined(UNWARP_SMOOTH_NEWTON_STEPS)
+// Newton steps of preimageSmooth. Measured with a float64 transcription of the loop against the
+// model's unwarp_smooth, 4·10⁵ uniform disk points p per |Δ| ∈ {0.1, 0.5, 0.99}: max |A(p') − p|
+// is 7e-2 … 1e-1 after 3 steps, 7e-4 … 3e-3 after 6, and 4e-5 … 1e-7 after 8 (≤ 8e-9 away from
+// the rim's last 1e-3); every p' stayed inside the disk.
+const int PREIMAGE_SMOOTH_STEPS = 8;
+
+// The point p' with A(p') = p for the normative smooth unwarp A (spec eq. (24)): the environment
+// sampler draws p from D and needs the h' whose D'(h') = D(A(h')) is D(p), so that the estimator's
+// D'/pdf ratio is exactly that of the undeformed sampler (a forward warp T with A ≠ T⁻¹ leaves
+// D(A(T(p)))/D(p) far from 1 on sharp lobes: dark speckles and a bias at any sample count).
+// Through the linear warp's exact inverse q = p' − tΔ with t = 1 − |q| = u²:
+// A(p') = q + (u² − u)Δ, so q = p + (u − u²)Δ and u solves F(u) = u² + |q(u)| − 1 = 0 on
+// [0, 1] (F(0) = |p| − 1 ≤ 0 ≤ F(1) = |p|): bracketed Newton from u = √(1 − |p|) (the Δ = 0
+// root), bisecting when a step leaves the bracket. Returns p' = q + u²Δ.
+vec2 preimageSmooth(vec2 p, vec2 delta)
+{
+    float lo = 0.0, hi = 1.0;
+    float u = sqrt(max(1.0 - length(p), 0.0));
+    for (int i = 0; i < PREIMAGE_SMOOTH_STEPS; ++i) {
+        vec2 q = p + (u - u * u) * delta;
+        float qlen = length(q);
+        float f = u * u + qlen - 1.0;
+        if (f < 0.0) lo = u;
+        if (f > 0.0) hi = u;
+        // |q| has a kink at q = 0: the slope of u² alone there.
+        float df = 2.0 * u + (qlen > 0.0 ? (1.0 - 2.0 * u) * dot(q, delta) / qlen : 0.0);
+        float step = f == 0.0 ? u : u - f / df;
+        u = (step >= lo && step <= hi) ? step : 0.5 * (lo + hi);
+    }
+    return p + u * delta;   // q + u²Δ = p + (u − u²)Δ + u²Δ
+}
+#endif
+
+#if defined(ENERGY_CONSERVING)
 
 // The energy-conserving factor of spec eq. (26) at h, given p = U(p'):
 // linear 1/J_lin(p), smooth |det DA(p')|.

@@ -85,10 +85,12 @@ vec4 sampleDistribution(vec2 u, SurfaceParams s)
 }
 
 // A half vector of the compiled technique's lobe in the tangent frame, with its pdf.
-// mdf with a deformation: draw p from D, push it through the forward warp, and apply spec
-// eq. (28), pdf(h') = pdf(h) z(p') / (z(p) |J_T(p)|); samples pushed past the rim are lost.
-// (For `smooth` these samples have the forward warp's density, not that of the normative
-// D(A(h)): the estimator stays unbiased wherever the pdf is nonzero; DESIGN §4.)
+// mdf with a deformation: draw p from D and move it to the h' whose D'(h') is D(p): linear, the
+// forward warp (T⁻¹ is exact), with spec eq. (28), pdf(h') = pdf(h) z(p') / (z(p) |J_T(p)|);
+// smooth, the preimage of p under the normative unwarp A (deform.glsl, preimageSmooth), with
+// pdf(h') = pdf(h) z(p') |det DA(p')| / z(p) (the forward smooth warp T is not A⁻¹, and its
+// samples made D'/pdf vary wildly on sharp lobes); the exact-inverse variant, whose D' is
+// D(T⁻¹(h)), uses T itself. Samples that land past the rim are lost.
 // Naive baseline: D's sampler in the tilted frame.
 vec4 sampleLobe(vec2 u, SurfaceParams s)
 {
@@ -99,14 +101,21 @@ vec4 sampleLobe(vec2 u, SurfaceParams s)
 #if defined(DEFORMATION_LINEAR)
     vec2 pw = warpLinear(h.xy, s.delta);
     float jacobian = jacobianLinear(h.xy, s.delta);
-#else
+#elif defined(UNWARP_SMOOTH_NEWTON_STEPS)
     vec2 pw = warpSmooth(h.xy, s.delta);
     float jacobian = jacobianSmooth(h.xy, s.delta);
+#else
+    vec2 pw = preimageSmooth(h.xy, s.delta);
 #endif
     float r2 = dot(pw, pw);
     if (!(r2 < 1.0)) return vec4(0.0);
     float zw = sqrt(1.0 - r2);
+#if defined(DEFORMATION_SMOOTH) && !defined(UNWARP_SMOOTH_NEWTON_STEPS)
+    // p = A(p'): pdf per area of p' is pdf_A(p) |det DA(p')|, and pdf_ω = pdf_A z.
+    float pdf = h.w * zw * abs(jacobianUnwarpSmooth(vec3(pw, zw), s.delta)) / h.z;
+#else
     float pdf = h.w * zw / (h.z * abs(jacobian));
+#endif
     // A fold (J = 0) gives an infinite density: the sample carries no weight.
     if (!(pdf > 0.0) || isinf(pdf)) return vec4(0.0);
     return vec4(pw, zw, pdf);
