@@ -101,4 +101,10 @@ def _add_tradeoff(sub) -> None:
     add(sub)
 
 
-BENCHMARKS = [_add_scratches, _add_viewer, _add_tradeoff]
+def _add_envcases(sub) -> None:
+    from burnish.viewer.env_cases import add
+
+    add(sub)
+
+
+BENCHMARKS = [_add_scratches, _add_viewer, _add_tradeoff, _add_envcases]

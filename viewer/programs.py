@@ -33,6 +33,7 @@ TECHNIQUES = ("mdf", "normal-map", "none")
 DEFORMATIONS = ("none", "linear", "smooth")
 #: Most Newton steps of the exact smooth inverse: 12 reach float64 rounding everywhere (DESIGN §4).
 MAX_NEWTON_STEPS = 16
+IBL_SAMPLINGS = ("filtered", "unfiltered", "mis")
 DISTRIBUTION_DEFINES = {"ashikhmin-shirley": "DISTRIBUTION_ASHIKHMIN_SHIRLEY",
                         "ward": "DISTRIBUTION_WARD", "ggx": "DISTRIBUTION_GGX"}
 
@@ -49,8 +50,9 @@ class ShadingOptions:
         "none" (ignore the scratch map).
     deformation : None (each material's own mode) or a mode that overrides it.
     use_ibl, use_punctual : environment light and KHR_lights_punctual lights present.
-    ibl_filtered : filtered importance sampling from the mip chain (True) or level-0 lookups
-        (False: USE_IBL_UNFILTERED).
+    ibl_sampling : "filtered" (importance sampling of the lobe with filtered lookups from the mip
+        chain), "unfiltered" (the same with level-0 lookups: USE_IBL_UNFILTERED) or "mis" (lobe and
+        map importance sampling combined by the balance heuristic, level-0 lookups: USE_IBL_MIS).
     newton_steps : 0 (the normative smooth unwarp, spec eq. (24)) or N > 0 steps of the exact
         inverse (non-normative, spec eq. (27)): UNWARP_SMOOTH_NEWTON_STEPS=N.
     energy_conserving : None (each material's own flag) or an override.
@@ -60,7 +62,7 @@ class ShadingOptions:
     deformation: str | None = None
     use_ibl: bool = False
     use_punctual: bool = True
-    ibl_filtered: bool = True
+    ibl_sampling: str = "filtered"
     newton_steps: int = 0
     energy_conserving: bool | None = None
 
@@ -69,6 +71,8 @@ class ShadingOptions:
             raise ValueError(f"technique {self.technique!r} is not one of {TECHNIQUES}")
         if self.deformation is not None and self.deformation not in DEFORMATIONS:
             raise ValueError(f"deformation {self.deformation!r} is not one of {DEFORMATIONS}")
+        if self.ibl_sampling not in IBL_SAMPLINGS:
+            raise ValueError(f"ibl_sampling {self.ibl_sampling!r} is not one of {IBL_SAMPLINGS}")
         if not 0 <= self.newton_steps <= MAX_NEWTON_STEPS:
             raise ValueError(f"newton_steps must be 0…{MAX_NEWTON_STEPS}, got {self.newton_steps}")
 
@@ -129,8 +133,10 @@ def material_defines(material: Material, options: ShadingOptions) -> tuple[str, 
         defines.add("ALPHA_MODE_MASK")
     if options.use_ibl:
         defines.add("USE_IBL")
-        if not options.ibl_filtered:
+        if options.ibl_sampling == "unfiltered":
             defines.add("USE_IBL_UNFILTERED")
+        elif options.ibl_sampling == "mis":
+            defines.add("USE_IBL_MIS")
     if options.use_punctual:
         defines.add("USE_PUNCTUAL")
     return tuple(sorted(defines))

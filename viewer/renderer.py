@@ -40,8 +40,15 @@ SPOT_MIN_COS_DIFFERENCE = 0.001
 MAX_SUPERSAMPLE = 8
 #: Texture unit of the environment map; material textures take the units after it.
 ENVIRONMENT_UNIT = 0
-#: Mip levels added to the filtered importance sampling footprint (RenderSettings.lod_bias).
-DEFAULT_LOD_BIAS = 1.0
+#: The default environment setting (RenderSettings.samples, .ibl_sampling, .lod_bias), chosen from
+#: the Pareto front of `burnish bench tradeoff` (README, "Speed against error"): multiple
+#: importance sampling of lobe and map with 512 samples; filtered importance sampling, with the
+#: solid-angle mip chain, is unbiased only for lobes wider than the map's features (+20 % energy
+#: on e = (300, 3000) near the studio map's lights at 128 samples) and keeps the footprint of its
+#: sample (bias 0) when chosen.
+DEFAULT_ENV_SAMPLES = 512
+DEFAULT_IBL_SAMPLING = "mis"
+DEFAULT_LOD_BIAS = 0.0
 SHADINGS = ("pixel", "gouraud")
 
 #: The floats of one vertex: position 3, normal 3, tangent 4, texcoord0 2, texcoord1 2.
@@ -65,8 +72,9 @@ class RenderSettings:
     conformance_sampling : read every texture bilinearly from its base level, whatever its sampler's
         filters say (no mipmaps, no NEAREST): the texture sampling of spec §6.5, which the CPU
         reference renderer uses; ``burnish conform run`` turns it on.
-    ibl_filtered : filtered importance sampling (environment lookups from the mip level of each
-        sample's footprint) or unfiltered (level 0).
+    ibl_sampling : "filtered" (lobe importance sampling, lookups from the mip level of each
+        sample's footprint), "unfiltered" (the same from level 0) or "mis" (lobe and map importance
+        sampling, half the samples each, balance heuristic, level-0 lookups).
     lod_bias : mip levels added to the filtered lookups' footprint level.
     newton_steps : 0 = the normative smooth unwarp; N = N Newton steps of the exact inverse
         (non-normative comparison variant).
@@ -79,14 +87,14 @@ class RenderSettings:
     height: int = 512
     technique: str = "mdf"
     deformation: str | None = None
-    samples: int = 128
+    samples: int = DEFAULT_ENV_SAMPLES
     supersample: int = 1
     use_environment: bool = True
     env_rotation: float | None = None
     env_intensity: float | None = None
     background: bool = True
     conformance_sampling: bool = False
-    ibl_filtered: bool = True
+    ibl_sampling: str = DEFAULT_IBL_SAMPLING
     lod_bias: float = DEFAULT_LOD_BIAS
     newton_steps: int = 0
     energy_conserving: bool | None = None
@@ -455,7 +463,7 @@ class Renderer:
     def shading_options(self, settings: RenderSettings) -> ShadingOptions:
         use_ibl = settings.use_environment and self._env_source is not None
         return ShadingOptions(settings.technique, settings.deformation, use_ibl, bool(self.scene.lights),
-                              ibl_filtered=settings.ibl_filtered, newton_steps=settings.newton_steps,
+                              ibl_sampling=settings.ibl_sampling, newton_steps=settings.newton_steps,
                               energy_conserving=settings.energy_conserving)
 
     def draw(self, view: View, settings: RenderSettings, framebuffer=None, size=None) -> None:

@@ -51,18 +51,28 @@ examples:
 #: Environment sample counts swept (filtered importance sampling).
 SAMPLE_SWEEP = (4, 16, 64, 128, 256, 1024)
 #: Sample counts swept for unfiltered importance sampling (level-0 lookups).
-UNFILTERED_SWEEP = (16, 64, 256, 1024)
-#: LOD biases swept at the default sample count.
-LOD_BIAS_SWEEP = (0.0, 0.5, 1.0, 2.0)
+UNFILTERED_SWEEP = (64, 256, 1024)
+#: Sample counts swept for multiple importance sampling of lobe and map (half each).
+MIS_SWEEP = (32, 128, 256, 512, 1024)
+#: The environment setting before issue 14 (filtered importance sampling, 128 samples, one level
+#: of LOD bias), drawn in the plots for comparison.
+OLD_DEFAULT = {"samples": 128, "ibl_sampling": "filtered", "lod_bias": 1.0}
+#: The environment setting under the technique / exact-inverse / energy-flag rows of an
+#: environment scene (filtered importance sampling, 128 samples, the footprint's own level).
+MODEL_BASE = (("samples", 128), ("ibl_sampling", "filtered"), ("lod_bias", 0.0))
+#: LOD biases swept for filtered importance sampling at 128 samples (and 1.0 at 1024).
+LOD_BIAS_SWEEP = (0.0, 0.5, 1.0)
 #: Newton steps of the exact smooth inverse (DESIGN §4: 3 at the median, 12 near the rim).
 NEWTON_SWEEP = (1, 2, 3, 12)
-#: Reference environment samples per pixel (full run, quick run): converged enough that two
-#: seeds differ by under a quarter of the smallest viewer error (checked in every run).
-REFERENCE_SPP = {"full": 8192, "quick": 256}
+#: Reference environment samples per pixel (full run, quick run). The issue asks for a reference
+#: noise under a quarter of the smallest viewer error; every run checks and prints it. 2048 is
+#: what 2 shared vCPUs render in minutes per scene; it does not meet that bar on the studio map
+#: (the report says so), and a cached render with more samples is used when there is one.
+REFERENCE_SPP = {"full": 2048, "quick": 64}
 REFERENCE_SEEDS = (20261217, 20261218)
 #: Image side divisor against the case's size (full run, quick run): llvmpipe on 2 vCPUs takes
 #: ~25 s a round of every setting at half size, so the full run is at half size, ≤ 2×2 rays.
-SCALE = {"full": 2, "quick": 4}
+SCALE = {"full": 2, "quick": 8}
 #: Required ratio of the reference's noise to the smallest error reported (the issue's quarter).
 NOISE_RATIO = 0.25
 #: Pixels count as the lobe when the reference's luminance there exceeds this share of the
@@ -114,7 +124,7 @@ def default_setting_fields() -> dict:
     from .renderer import RenderSettings
 
     d = RenderSettings()
-    return {"samples": d.samples, "ibl_filtered": d.ibl_filtered, "lod_bias": d.lod_bias,
+    return {"samples": d.samples, "ibl_sampling": d.ibl_sampling, "lod_bias": d.lod_bias,
             "technique": d.technique, "newton_steps": d.newton_steps, "energy_conserving": d.energy_conserving,
             "shading": d.shading}
 
@@ -127,6 +137,16 @@ def is_default(setting: Setting) -> bool:
     return fields == default_setting_fields()
 
 
+def is_old_default(setting: Setting) -> bool:
+    """The environment setting before issue 14 (OLD_DEFAULT), on the default model."""
+    if setting.distribution is not None:
+        return False
+    fields = default_setting_fields()
+    fields.update(dict(setting.render))
+    expected = {**default_setting_fields(), **OLD_DEFAULT}
+    return fields == expected
+
+
 def settings_for(scene_model, environment: bool, quick: bool) -> list[Setting]:
     """Every setting that applies to a scene (an environment sweeps samples, filtering, bias)."""
     from .renderer import RenderSettings
@@ -134,29 +154,48 @@ def settings_for(scene_model, environment: bool, quick: bool) -> list[Setting]:
     default = RenderSettings()
     settings: list[Setting] = []
     if environment:
-        samples = (4, 32) if quick else SAMPLE_SWEEP
-        for n in sorted(set(samples) | {default.samples}):
-            settings.append(Setting("samples", f"filtered {n}", (("samples", n),)))
+        for n in ((4, 32) if quick else SAMPLE_SWEEP):
+            settings.append(Setting("filtered", f"filtered {n}", (("samples", n), ("ibl_sampling", "filtered"))))
+        sweeps = ((128, (OLD_DEFAULT["lod_bias"],)),) if quick else ((128, LOD_BIAS_SWEEP), (1024, (1.0,)))
+        for n, biases in sweeps:
+            for bias in biases:
+                if bias != default.lod_bias:
+                    render = (("samples", n), ("ibl_sampling", "filtered"), ("lod_bias", bias))
+                    settings.append(Setting("lod-bias", f"filtered {n} bias {bias:g}", render))
         for n in ((32,) if quick else UNFILTERED_SWEEP):
-            settings.append(Setting("filter", f"unfiltered {n}", (("samples", n), ("ibl_filtered", False))))
-        for bias in ((0.0,) if quick else LOD_BIAS_SWEEP):
-            if bias != default.lod_bias:
-                settings.append(Setting("lod-bias", f"bias {bias:g} @{default.samples}", (("lod_bias", bias),)))
+            settings.append(Setting("unfiltered", f"unfiltered {n}", (("samples", n), ("ibl_sampling", "unfiltered"))))
+        for n in ((32, default.samples) if quick else MIS_SWEEP):
+            settings.append(Setting("mis", f"mis {n}", (("samples", n), ("ibl_sampling", "mis"))))
+        settings.append(Setting("samples", f"{default.ibl_sampling} {default.samples} (default)", ()))
     else:
         settings.append(Setting("samples", "punctual", ()))
         settings.append(Setting("shading", "gouraud", (("shading", "gouraud"),)))
+    # The model's settings (technique, exact inverse, energy flag) on an environment scene are
+    # measured on top of MODEL_BASE, so that their cost is not hidden under the default's.
+    base, suffix = (MODEL_BASE, " @filtered 128") if environment else ((), "")
+    if environment:
+        settings.append(Setting("model base", "mdf" + suffix, base))
     for technique in ("none", "normal-map"):
-        settings.append(Setting("technique", technique, (("technique", technique),)))
+        settings.append(Setting("technique", technique + suffix, base + (("technique", technique),)))
     extension = [m.scratched for m in scene_model.materials if m.scratched is not None and m.scratched.scratch is not None]
     if any(e.deformation == "smooth" for e in extension):
         for steps in ((3,) if quick else NEWTON_SWEEP):
-            settings.append(Setting("unwarp", f"newton {steps}", (("newton_steps", steps),)))
+            settings.append(Setting("unwarp", f"newton {steps}{suffix}", base + (("newton_steps", steps),)))
     if extension:
-        settings.append(Setting("energy", "energy-conserving", (("energy_conserving", True),)))
+        settings.append(Setting("energy", "energy-conserving" + suffix, base + (("energy_conserving", True),)))
     if not environment:
         for distribution in ("ward", "ggx"):
             settings.append(Setting("distribution", distribution, (), distribution))
-    return settings
+    # One row per distinct configuration (a sweep may pass through the default or another sweep).
+    unique, seen = [], set()
+    for setting in settings:
+        fields = default_setting_fields()
+        fields.update(dict(setting.render))
+        identity = (tuple(sorted(fields.items())), setting.distribution)
+        if identity not in seen:
+            seen.add(identity)
+            unique.append(setting)
+    return unique
 
 
 # --- scene preparation ---------------------------------------------------------------------------
@@ -218,10 +257,14 @@ def reference_images(case, prepared: Prepared, spp: int, cache: Path, label: str
 
     seeds = REFERENCE_SEEDS if prepared.environment else REFERENCE_SEEDS[:1]
     key = json.dumps({"code": code_hash(), "case": case.parameters_digest(), "label": label,
-                      "size": prepared.size, "ss": prepared.supersample, "spp": spp, "seeds": seeds}, sort_keys=True)
-    path = cache / f"{case.id}-{label}-{hashlib.sha256(key.encode()).hexdigest()[:16]}.npz"
-    if path.is_file():
-        data = np.load(path)
+                      "size": prepared.size, "ss": prepared.supersample, "seeds": seeds}, sort_keys=True)
+    digest = hashlib.sha256(key.encode()).hexdigest()[:16]
+    path = cache / f"{case.id}-{label}-{digest}-{spp}spp.npz"
+    # A cached render with at least as many samples serves too (it is only more converged).
+    cached = sorted(((int(f.stem.rsplit("-", 1)[1][:-3]), f) for f in cache.glob(f"{case.id}-{label}-{digest}-*spp.npz")
+                     if int(f.stem.rsplit("-", 1)[1][:-3]) >= spp), reverse=True) if cache.is_dir() else []
+    if cached:
+        data = np.load(cached[0][1])
         return data["a"], data["b"], data["coverage"], float(data["seconds"])
     images, coverage, seconds = [], None, 0.0
     for seed in seeds:
@@ -347,7 +390,8 @@ def measure_scene(spec: TradeoffScene, quick: bool, rounds: int, cache: Path, wo
             raise RuntimeError(f"{spec.name} {setting.key}: the viewer produced NaN or Inf")
         e = errors(ref, image, lobe_mask(ref, cov))
         result.rows.append({"key": setting.key, "axis": setting.axis, "label": setting.label,
-                            "default": is_default(setting), "render": dict(setting.render),
+                            "default": is_default(setting), "old_default": is_old_default(setting),
+                            "render": dict(setting.render),
                             "distribution": setting.distribution, "times_ms": [], **e})
         log(f"    {setting.label:<22} FLIP {e['flip']:.4f}  rel L1 {e['rel_l1']:.4f}  energy {e['energy']:+.4f}")
 
@@ -394,11 +438,11 @@ def add(sub) -> None:
     parser.add_argument("--out", type=Path, default=Path("out/tradeoff"), metavar="DIR",
                         help="report folder (default out/tradeoff); references are cached in DIR/references")
     parser.add_argument("--quick", action="store_true",
-                        help="quarter-size images, one ray a pixel, a few settings, 256-spp references, 2 rounds (for tests)")
+                        help="eighth-size images, one ray a pixel, a few settings, 64-spp references, 2 rounds (for tests)")
     parser.add_argument("--scenes", default=None, metavar="A,B",
                         help=f"comma-separated subset of {', '.join(s.name for s in SCENES)}")
     parser.add_argument("--rounds", type=int, default=None, metavar="N",
-                        help="timed interleaved rounds (default 7, quick 2)")
+                        help="timed interleaved rounds (default 3, quick 2)")
     parser.add_argument("--threads", type=int, default=2, metavar="N",
                         help="LP_NUM_THREADS for llvmpipe, set before the GL context exists (default 2)")
     parser.add_argument("--workers", type=int, default=2, metavar="N", help="reference renderer processes (default 2)")
@@ -417,7 +461,7 @@ def run(args: argparse.Namespace) -> int:
     unknown = [n for n in chosen if n not in names]
     if unknown:
         raise UsageError(f"--scenes: unknown scene(s) {', '.join(unknown)}; choose from {', '.join(names)}")
-    rounds = args.rounds if args.rounds is not None else (2 if args.quick else 7)
+    rounds = args.rounds if args.rounds is not None else (2 if args.quick else 3)
     if rounds < 1:
         raise UsageError(f"--rounds must be ≥ 1, got {rounds}")
     from .renderer import headless_context

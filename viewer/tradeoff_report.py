@@ -18,7 +18,7 @@ from pathlib import Path
 #: Colour per setting axis (matplotlib's tab10, in a fixed order so plots match across runs).
 AXIS_COLORS = {"samples": "tab:blue", "filter": "tab:orange", "lod-bias": "tab:green", "technique": "tab:red",
                "unwarp": "tab:purple", "energy": "tab:brown", "distribution": "tab:pink", "shading": "tab:gray",
-               "lod-mode": "tab:olive"}
+               "mis": "tab:olive", "filtered": "tab:blue", "unfiltered": "tab:orange", "model base": "tab:cyan"}
 
 
 def _pyplot():
@@ -51,6 +51,9 @@ def _scatter(ax, scene: dict, labels: bool, metric: str = "flip") -> None:
         if r["default"]:
             ax.scatter([r["time_ms"]], [max(abs(r[metric]), 1e-6)], s=140, facecolors="none",
                        edgecolors="black", lw=1.5, zorder=4, label="default")
+        if r.get("old_default"):
+            ax.scatter([r["time_ms"]], [max(abs(r[metric]), 1e-6)], s=140, marker="s", facecolors="none",
+                       edgecolors="dimgray", lw=1.2, zorder=4, label="old default")
         if labels:
             ax.annotate(r["label"], (r["time_ms"], max(abs(r[metric]), 1e-6)), fontsize=6,
                         xytext=(3, 2), textcoords="offset points")
@@ -118,7 +121,8 @@ def _scene_table(scene: dict) -> str:
     out = ["<table><tr><th>setting</th><th>axis</th><th>frame ms (median)</th><th>25–75 %</th>"
            "<th>mean FLIP</th><th>rel. L1</th><th>energy</th><th></th></tr>"]
     for r in sorted(scene["rows"], key=lambda r: r["time_ms"]):
-        marks = " ".join(m for m, on in (("Pareto", r["key"] in scene["front"]), ("default", r["default"])) if on)
+        marks = " ".join(m for m, on in (("Pareto", r["key"] in scene["front"]), ("default", r["default"]),
+                                         ("old default", r.get("old_default"))) if on)
         out.append(f"<tr><td>{html.escape(r['label'])}</td><td>{r['axis']}</td><td>{r['time_ms']:.1f}</td>"
                    f"<td>{r['time_p25']:.1f}–{r['time_p75']:.1f}</td><td>{r['flip']:.4f}</td>"
                    f"<td>{r['rel_l1']:.4f}</td><td>{r['energy']:+.4f}</td><td>{marks}</td></tr>")

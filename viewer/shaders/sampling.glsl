@@ -123,3 +123,45 @@ vec4 sampleLobe(vec2 u, SurfaceParams s)
     return h;
 #endif
 }
+
+#if defined(USE_IBL_MIS)
+// Density per solid angle with which sampleDistribution draws h (frame with normal z): AS D,
+// Ward and GGX D·cos θ (the samplers above).
+float pdfDistribution(vec2 p, float z2, SurfaceParams s)
+{
+    vec2 pa = unrotate2(p, s.anisotropy);
+#if defined(DISTRIBUTION_ASHIKHMIN_SHIRLEY)
+    return D_AshikhminShirley(pa, z2, s.alpha);
+#elif defined(DISTRIBUTION_WARD)
+    return D_Ward(pa, z2, s.alpha) * sqrt(z2);
+#else
+    return D_GGX(pa, z2, s.alpha) * sqrt(z2);
+#endif
+}
+
+// The density per solid angle with which sampleLobe draws a given h (tangent frame): what the
+// balance heuristic needs for the map's samples. The same Jacobians as sampleLobe, evaluated at
+// the point p = U(h) the sample would have come from.
+float pdfLobe(vec3 h, SurfaceParams s)
+{
+    if (!(h.z > 0.0)) return 0.0;
+#if defined(TECHNIQUE_NORMAL_MAP)
+    vec3 ht = h * s.tilt;  // into (T̃, B̃, ñ)
+    return ht.z > 0.0 ? pdfDistribution(ht.xy, ht.z * ht.z, s) : 0.0;
+#elif defined(MATERIAL_SCRATCHED_ANISOTROPY) && (defined(DEFORMATION_LINEAR) || defined(DEFORMATION_SMOOTH))
+    vec3 pz = unwarp(h, s.delta);
+    if (!(pz.z > 0.0)) return 0.0;
+    float pdf = pdfDistribution(pz.xy, pz.z, s);
+    float zp = sqrt(pz.z);
+#if defined(DEFORMATION_LINEAR)
+    return pdf * h.z / (zp * abs(jacobianLinear(pz.xy, s.delta)));
+#elif defined(UNWARP_SMOOTH_NEWTON_STEPS)
+    return pdf * h.z / (zp * abs(jacobianSmooth(pz.xy, s.delta)));
+#else
+    return pdf * h.z * abs(jacobianUnwarpSmooth(h, s.delta)) / zp;
+#endif
+#else
+    return pdfDistribution(h.xy, h.z * h.z, s);
+#endif
+}
+#endif

@@ -51,9 +51,9 @@ def test_tradeoff_quick_writes_report_with_finite_numbers_and_a_front(tmp_path):
         front = [keys[k] for k in scene["front"]]
         assert all(a["time_ms"] <= b["time_ms"] and a["flip"] > b["flip"] for a, b in zip(front, front[1:]))
         assert all(math.isfinite(v) for k, v in scene["reference_noise"].items() if k != "smallest_error")
-    # The environment scene sweeps samples and filtering; the punctual one re-materials.
+    # The environment scene sweeps samples, filtering and MIS; the punctual one re-materials.
     axes = {s["name"]: {r["axis"] for r in s["rows"]} for s in payload["scenes"]}
-    assert {"samples", "filter", "lod-bias", "technique"} <= axes["extreme-studio"]
+    assert {"filtered", "unfiltered", "mis", "lod-bias", "technique"} <= axes["extreme-studio"]
     assert {"distribution", "shading", "unwarp", "energy"} <= axes["plate-punctual"]
     page = (tmp_path / "report.html").read_text()
     assert "tradeoff.png" in page and "scene-extreme-studio.png" in page
@@ -122,7 +122,7 @@ def test_newton_and_unfiltered_defines_reach_the_program():
 
     texture = TextureRef(Texture(image=np.zeros((2, 2, 3), np.uint8), name="s"))
     material = Material(scratched=ScratchedAnisotropy(deformation="smooth", scratch=texture))
-    defines = material_defines(material, ShadingOptions(use_ibl=True, ibl_filtered=False, newton_steps=3))
+    defines = material_defines(material, ShadingOptions(use_ibl=True, ibl_sampling="unfiltered", newton_steps=3))
     assert "UNWARP_SMOOTH_NEWTON_STEPS=3" in defines and "USE_IBL_UNFILTERED" in defines
     with pytest.raises(ValueError, match="newton_steps"):
         ShadingOptions(newton_steps=99)
