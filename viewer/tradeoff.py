@@ -2,7 +2,11 @@
 
 For a fixed set of scenes (each a conformance case: asset, camera, size, anti-aliasing,
 environment), every viewer setting that trades speed for accuracy is rendered and measured in
-the same run:
+the same run. Settings: environment sampling (filtered importance sampling of the lobe at 4 …
+1024 samples and its LOD bias, unfiltered, and MIS of lobe and map), technique none / normal-map
+/ mdf, the smooth warp's normative eq. (5) against 1, 2, 3, 12 Newton steps of the exact inverse,
+the energy-conserving flag, the three distributions (punctual scene) and Gouraud shading.
+Measured:
 
 - **frame time**: the wall clock around ``Renderer.draw`` + ``ctx.finish()``, frames of all the
   scene's settings interleaved (one of each per round, after a warm-up round that compiles the
