@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from burnish import __version__
@@ -38,6 +39,7 @@ examples:
   burnish samples render --out out/gallery      naive normal mapping next to MDF, every sample
   burnish convert samples/fig12-scratched-plate-point-light.gltf plate.usda
   burnish model energy                         the reference model's energy table
+  burnish --allow-dir shared/textures render scene.usda -o scene.png   let the stage read shared textures
   burnish COMMAND --help                       help and examples for one command
 """
 
@@ -50,6 +52,9 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"burnish {__version__}")
+    parser.add_argument("--allow-dir", action="append", default=[], metavar="DIR",
+                        help="also let assets read files under DIR (repeatable; by default a glTF or USD "
+                             "asset may read only files inside its own folder)")
     subparsers = parser.add_subparsers(title="commands", metavar="COMMAND")
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(subparsers)
@@ -63,7 +68,16 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.func(args) or 0)
+        if args.allow_dir:
+            from burnish.scene.confine import set_allowed_folders
+
+            set_allowed_folders(args.allow_dir)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()   # a closed pipe shows up here, not at exit
+        return code
+    except BrokenPipeError:   # `burnish samples list | head`: the reader stopped; so do we, quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141            # what a shell reports for SIGPIPE (128 + 13)
     except UsageError as error:
         print(f"burnish: error: {error}", file=sys.stderr)
         return error.exit_code
