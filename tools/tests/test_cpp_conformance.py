@@ -1,0 +1,75 @@
+"""The C++ consumer (tools/cpp) on the implementer's route, through the CLI alone.
+
+What an engine vendor does with the suite (conformance/README.md), with the C++ renderer as the
+engine: ``burnish conform list --json`` → ``burnish-cpp-render MANIFEST DIR`` →
+``burnish conform check DIR --level punctual``. The claim is the punctual level (issue 13's
+minimum): every punctual-only glTF case must pass. A planted bug in the images (radiance scaled
+by 1.1, which no part of the budget allows over whole regions) must make the same check fail, so
+the route test cannot pass vacuously.
+
+``scripts/dev.sh test`` builds the C++ code before pytest runs; when the binary is missing (pytest
+run on its own) the test builds it with CMake, which the setup installs.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+BUILD = ROOT / "build" / "cpp"
+RENDER = BUILD / "burnish-cpp-render"
+
+
+def _ensure_renderer() -> Path:
+    if not RENDER.exists():
+        subprocess.run(["cmake", "-S", str(ROOT / "tools" / "cpp"), "-B", str(BUILD),
+                        "-DCMAKE_BUILD_TYPE=Release"], check=True, capture_output=True, timeout=600)
+        subprocess.run(["cmake", "--build", str(BUILD), "-j", "2", "--target", "burnish-cpp-render"],
+                       check=True, capture_output=True, timeout=1200)
+    return RENDER
+
+
+def _burnish(*argv: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "burnish", *argv], cwd=ROOT, capture_output=True, text=True,
+                          timeout=1200)
+
+
+def test_cpp_renderer_passes_the_punctual_level_by_the_written_contract(tmp_path):
+    renderer = _ensure_renderer()
+    listed = _burnish("conform", "list", "--json")
+    assert listed.returncode == 0, listed.stderr
+    manifest = tmp_path / "manifest.json"
+    manifest.write_text(listed.stdout)
+    punctual = [case["id"] for case in json.loads(listed.stdout)["cases"] if case["levels"] == ["punctual"]]
+    assert len(punctual) >= 20, punctual      # the suite's punctual level, not an empty claim
+
+    images = tmp_path / "cpp"
+    rendered = subprocess.run([str(renderer), str(manifest), str(images), "--level", "punctual", "--threads", "2"],
+                              capture_output=True, text=True, timeout=1800)
+    assert rendered.returncode == 0, rendered.stdout + rendered.stderr
+    assert sorted(path.stem for path in images.glob("*.exr")) == sorted(punctual)
+
+    checked = _burnish("conform", "check", str(images), "--level", "punctual", "--no-diagnose")
+    assert checked.returncode == 0, checked.stdout + checked.stderr
+
+    # The same route with a planted bug: 10 % too bright everywhere. A check that cannot fail
+    # would pass this too.
+    import OpenImageIO as oiio
+
+    from burnish.exr import write_exr
+
+    wrong = tmp_path / "cpp-wrong"
+    wrong.mkdir()
+    case_id = punctual[0]
+    source = oiio.ImageBuf(str(images / f"{case_id}.exr"))
+    pixels = np.asarray(source.get_pixels(oiio.FLOAT), dtype=np.float32) * np.float32(1.1)
+    write_exr(wrong / f"{case_id}.exr", pixels)
+    failed = _burnish("conform", "check", str(wrong), "--level", "punctual", "--no-diagnose", "--cases", case_id)
+    assert failed.returncode == 1, failed.stdout + failed.stderr
+    shutil.rmtree(wrong)
