@@ -80,10 +80,12 @@ MUTANTS = (
            patches=(("texels.glsl", "return unrotate2(delta, rotation) * scaleSign;",
                      "return rotate2(delta, rotation) * scaleSign;"),)),
     Mutant("ignored-bitangent-sign", "TANGENT.w ignored: B = cross(N, T) always (eq. (1))",
-           patches=(("surface.frag", "float w = v_tangent.w < 0.0 ? -1.0 : 1.0;", "float w = 1.0;"),)),
+           patches=(("frame.glsl", "float w = tangent.w < 0.0 ? -1.0 : 1.0;", "float w = 1.0;"),)),
     Mutant("srgb-scratch-map", "the scratch map decoded as an sRGB texture (eq. (18) says linear)",
-           patches=(("material.glsl", "decodeTexel(texture(u_ScratchedAniso_scratchTexture, uv).rgb)",
-                     "decodeTexel(pow(texture(u_ScratchedAniso_scratchTexture, uv).rgb, vec3(2.2)))"),)),
+           patches=(("material.glsl",
+                     "decodeTexel(sampleSlot(u_ScratchedAniso_scratchTexture, uv, u_ScratchedAniso_scratchMirror).rgb)",
+                     "decodeTexel(pow(sampleSlot(u_ScratchedAniso_scratchTexture, uv, u_ScratchedAniso_scratchMirror).rgb,"
+                     " vec3(2.2)))"),)),
     Mutant("missing-fresnel", "Fresnel dropped: F = F0 (eq. (11))",
            patches=(("brdf.glsl", "return f0 + (1.0 - f0) * (m2 * m2 * m);", "return f0;"),)),
     # environment=False: the environment estimator weighs f/pdf with the sampler's pdf, which carries

@@ -275,7 +275,8 @@ def test_texture_transform_on_every_slot(tmp_path):
         pbrMetallicRoughness={"baseColorTexture": info(1), "metallicRoughnessTexture": info(2)},
         normalTexture=info(3, scale=2.0), occlusionTexture=info(4, strength=0.5), emissiveTexture=info(5),
         anisotropy={"anisotropyStrength": 0.5, "anisotropyTexture": info(6)},
-        scratched={"scratchTexture": info(7, scale=0.75)})
+        # ggx: the distribution that reads KHR_materials_anisotropy (the loader warns otherwise).
+        scratched={"distribution": "ggx", "scratchTexture": info(7, scale=0.75)})
     data = quad()
     data.texcoords.append(data.texcoords[0] * 2)
     builder.scene([builder.node(mesh=builder.mesh(data, material=material))])
@@ -617,7 +618,7 @@ def zero_filled_accessor_too_large(tmp_path):
 
 
 @case("/meshes/0/primitives/0/attributes", f"missing TANGENT (material 0 uses {EXTENSION}, which needs NORMAL "
-                                           "and TANGENT)")
+                                           "and TANGENT; `burnish tangents")
 def scratched_without_tangent(tmp_path):
     data = quad()
     data.tangents = None
