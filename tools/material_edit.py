@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from burnish.errors import UsageError
+from burnish.scene.meshes import smooth_normals
 from burnish.tools.gltf_asset import ELEMENT_ARRAY_BUFFER, Asset
 from burnish.tools.validate import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM, validate_extension_object
 
@@ -244,18 +245,6 @@ def _copy_accessor(asset: Asset, buffers, index: int, source: np.ndarray, pointe
     values = values.astype(dtype).reshape(len(source), width) if width > 1 else values.astype(dtype).reshape(-1)
     return asset.add_accessor(values, component_type=component, normalized=bool(accessor.get("normalized")),
                               bounds=bounds or "min" in accessor)
-
-
-def smooth_normals(positions: np.ndarray, triangles: np.ndarray) -> np.ndarray:
-    """Area-weighted vertex normals (N, 3) float32 of triangles (M, 3); (0, 0, 1) where undefined."""
-    p = positions.astype(np.float64)
-    face = np.cross(p[triangles[:, 1]] - p[triangles[:, 0]], p[triangles[:, 2]] - p[triangles[:, 0]])
-    normals = np.zeros_like(p)
-    for corner in range(3):
-        np.add.at(normals, triangles[:, corner], face)
-    length = np.linalg.norm(normals, axis=1, keepdims=True)
-    normals = np.where(length > 0, normals / np.where(length > 0, length, 1.0), [0.0, 0.0, 1.0])
-    return normals.astype(np.float32)
 
 
 # ------------------------------------------------------------------ UV scale

@@ -209,3 +209,15 @@ def _flat(positions, tangents, texcoords, indices):
     flat = corners.reshape(-1)
     return (positions[flat], normals, tangents[flat] if tangents is not None else None,
             [t[flat] for t in texcoords], np.arange(len(flat), dtype=np.uint32))
+
+
+def smooth_normals(positions: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Area-weighted vertex normals (N, 3) float32 of triangles (M, 3); (0, 0, 1) where undefined."""
+    p = positions.astype(np.float64)
+    face = np.cross(p[triangles[:, 1]] - p[triangles[:, 0]], p[triangles[:, 2]] - p[triangles[:, 0]])
+    normals = np.zeros_like(p)
+    for corner in range(3):
+        np.add.at(normals, triangles[:, corner], face)
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    normals = np.where(length > 0, normals / np.where(length > 0, length, 1.0), [0.0, 0.0, 1.0])
+    return normals.astype(np.float32)

@@ -39,6 +39,7 @@ from burnish.tools.usd_conventions import BITANGENT_SIGNS, TANGENTS, st_name, st
 from . import limits
 from .confine import Budget
 from .errors import SceneError
+from .meshes import smooth_normals
 from .model import Camera, Environment, Instance, Light, Primitive, Scene, Texture
 
 USD_SUFFIXES = (".usda", ".usdc", ".usd", ".usdz")
@@ -236,7 +237,7 @@ def read_mesh(prim, time, warn, fail, budget: Budget | None = None) -> list[Mesh
         normal_values = data["normal"]
     else:
         warn(f"{where}: no normals; smooth normals are computed")
-        normal_values = _smooth_normals(positions, triangles)
+        normal_values = smooth_normals(positions, triangles)
     tangents = None
     if "tangent" in data:
         signs = data["sign"].reshape(-1)
@@ -280,17 +281,6 @@ def _array(values, dtype, width: int | None = None) -> np.ndarray:
     if width is not None:
         array = array.reshape(-1, width)
     return array
-
-
-def _smooth_normals(positions: np.ndarray, triangles: np.ndarray) -> np.ndarray:
-    """Area-weighted vertex normals (a zero-area fan gets +Z, which draws nothing anyway)."""
-    p = positions.astype(np.float64)
-    face = np.cross(p[triangles[:, 1]] - p[triangles[:, 0]], p[triangles[:, 2]] - p[triangles[:, 0]])
-    normals = np.zeros_like(p)
-    for corner in range(3):
-        np.add.at(normals, triangles[:, corner], face)
-    length = np.linalg.norm(normals, axis=1, keepdims=True)
-    return np.where(length > 0, normals / np.where(length > 0, length, 1.0), (0.0, 0.0, 1.0)).astype(np.float32)
 
 
 # ============================================================ the stage
