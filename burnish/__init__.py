@@ -14,8 +14,8 @@ __version__ = "0.1.0"
 EXTENSION_NAME = "EXT_materials_scratched_anisotropy"
 
 # Make the extension's Sdr shader node visible to usd-core in this process, without importing
-# usd-core: registers now if pxr.Sdr is loaded, else once it is (burnish.tools.usd_hook).
-from burnish.tools.usd_hook import install as _install_usd_hook  # noqa: E402
+# usd-core: registers now if pxr.Sdr is loaded, else once it is (burnish.tools.usd.hook).
+from burnish.tools.usd.hook import install as _install_usd_hook  # noqa: E402
 
 _install_usd_hook()
 del _install_usd_hook

@@ -18,16 +18,16 @@ from burnish.errors import CheckFailed, UsageError
 
 COMMAND_MODULES = (
     "burnish.conformance.model.cli",
-    "burnish.tools.validate_cli",
-    "burnish.tools.scratches_cli",
-    "burnish.tools.material_cli",
-    "burnish.tools.bench",
+    "burnish.tools.validate.cli",
+    "burnish.tools.scratches.cli",
+    "burnish.tools.material.cli",
+    "burnish.tools.bench.cli",
     "burnish.viewer.render_cli",
     "burnish.viewer.view_cli",
     "burnish.tools.samples.cli",
     "burnish.conformance.reference.cli",
-    "burnish.tools.convert_cli",
-    "burnish.tools.usd_cli",
+    "burnish.tools.usd.convert_cli",
+    "burnish.tools.usd.cli",
     "burnish.conformance.runner.cli",
 )
 

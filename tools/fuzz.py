@@ -409,7 +409,7 @@ def run_target(target: str, workspace: Workspace, files: dict[str, bytes]) -> No
         load(case)
     elif target == "validate":
         from burnish.scene.gltf import load
-        from burnish.tools.validate import has_errors, validate_path
+        from burnish.tools.validate.rules import has_errors, validate_path
 
         if has_errors(validate_path(case)):
             raise CheckFailed("burnish validate reports errors")
@@ -418,11 +418,11 @@ def run_target(target: str, workspace: Workspace, files: dict[str, bytes]) -> No
         except UsageError as error:
             raise Disagreement(f"burnish validate reports 0 errors but the loader refuses: {error}") from None
     elif target == "gltf-to-usd":
-        from burnish.tools.usd_convert import convert
+        from burnish.tools.usd.convert import convert
 
         convert(case, workspace.out / "converted.usda")
     elif target == "usd-to-gltf":
-        from burnish.tools.usd_convert import convert
+        from burnish.tools.usd.convert import convert
 
         convert(case, workspace.out / "converted.gltf")
     else:

@@ -12,7 +12,7 @@ What is read
 
 What is refused or reported
 ---------------------------
-- Before anything is decoded, the JSON goes through ``burnish.tools.validate`` (the schema and
+- Before anything is decoded, the JSON goes through ``burnish.tools.validate.rules`` (the schema and
   the spec's rules for the extension, NaN/Infinity anywhere, the GLB container): its errors
   are the loader's errors, its warnings go to ``Scene.warnings``.
 - Errors raise :class:`~burnish.scene.errors.SceneError` (exit 2 on the command line), one
@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from burnish.tools.validate import (ERROR, EXTENSION, GLB_MAGIC, WARNING, GlbError, decode_json, index_message,
+from burnish.tools.validate.rules import (ERROR, EXTENSION, GLB_MAGIC, WARNING, GlbError, decode_json, index_message,
                                     parse_glb, pointer_join, preview, validate_json)
 
 from . import limits
@@ -98,10 +98,10 @@ def load(path: str | os.PathLike, *, environment: Environment | str | os.PathLik
 
 def load_document(document: dict, *, file: str, folder: Path, glb_bin: bytes | None = None,
                   notes=()) -> Scene:
-    """The scene of a parsed glTF document that ``burnish.tools.validate.validate_json`` passed.
+    """The scene of a parsed glTF document that ``burnish.tools.validate.rules.validate_json`` passed.
 
     The part of :func:`load` after reading and validating the JSON; ``burnish validate`` runs
-    it too (``burnish.tools.validate_core``), so a file it passes is one this loader loads.
+    it too (``burnish.tools.validate.core``), so a file it passes is one this loader loads.
     ``notes``: validator warnings to keep among the scene's warnings. No environment is attached.
     """
     doc = Document(document, file=file, folder=folder, glb_bin=glb_bin)

@@ -10,13 +10,13 @@ What is read
   ``vertex``/``varying``/``constant`` primvars keep the points shared; a ``faceVarying`` or
   ``uniform`` one splits the mesh into one vertex per face corner. Material GeomSubsets become
   one primitive per material.
-- Materials through :func:`burnish.tools.usd_materials.read_material`: the extension's node
+- Materials through :func:`burnish.tools.usd.materials.read_material`: the extension's node
   on the ``scratchedAnisotropy`` render context, else the UsdPreviewSurface on
   ``outputs:surface``. They are read into glTF material JSON and through the glTF loader's own
   material code, so both formats mean the same thing; every Material prim of the stage is a
   scene material, in stage order.
 - ``Camera`` prims and UsdLux ``DistantLight``/``SphereLight`` (spot with ShapingAPI) in the
-  units of the scene model (:mod:`burnish.tools.usd_lights_cameras`).
+  units of the scene model (:mod:`burnish.tools.usd.lights_cameras`).
 - World transforms at the earliest time code, multiplied by the stage's up axis and
   ``metersPerUnit`` correction into the model's +Y-up metres.
 
@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from burnish.tools.usd_conventions import BITANGENT_SIGNS, TANGENTS, st_name, st_to_uv
+from burnish.tools.usd.conventions import BITANGENT_SIGNS, TANGENTS, st_name, st_to_uv
 
 from . import limits
 from .confine import Budget
@@ -75,7 +75,7 @@ def open_stage(path: str | os.PathLike, budget: Budget | None = None):
     Every layer the stage composes is checked by :func:`burnish.scene.usd_confine.open_confined_stage`
     (inside the stage's folder or an ``--allow-dir`` folder, a regular file, within ``budget``).
     """
-    from burnish.tools.usd_registry import register_shader_node
+    from burnish.tools.usd.registry import register_shader_node
 
     from .confine import BudgetError, ConfinementError
     from .usd_confine import open_confined_stage
@@ -385,7 +385,7 @@ class StageReader:
 
     def materials_json(self, double_sided: set[str]):
         """(glTF materials JSON list, TextureTable, material path → index)."""
-        from burnish.tools.usd_materials import TextureTable, read_material
+        from burnish.tools.usd.materials import TextureTable, read_material
 
         table, materials, index = TextureTable(), [], {}
         for material in self.material_prims():
@@ -411,7 +411,7 @@ class StageReader:
     def scene(self) -> Scene:
         from pxr import UsdGeom
 
-        from burnish.tools.usd_lights_cameras import read_camera, read_light
+        from burnish.tools.usd.lights_cameras import read_camera, read_light
 
         placed = list(self.prims())
         meshes = [(prim, self.mesh_parts(prim)) for prim, kind in placed if kind == "mesh"]
@@ -525,7 +525,7 @@ def read_asset_bytes(asset: str, limit: int) -> bytes:
 
 def _materials(reader: StageReader, materials_json: list[dict], table) -> list:
     """Material objects through the glTF loader's material reading (the same defaults and checks)."""
-    from burnish.tools.validate import validate_extension_object
+    from burnish.tools.validate.rules import validate_extension_object
 
     from .document import Document
     from .materials import _material

@@ -16,7 +16,8 @@ from pathlib import Path
 from burnish.errors import UsageError
 from burnish.tools.png import write_atomic
 
-from . import compare, environments, readme, scene_kit, scenes_invalid, textures, usd_twins
+from . import compare, environments, readme, scene_kit, textures, usd_twins
+from .scenes import invalid as scenes_invalid
 from .catalog import InvalidSample, Sample, all_invalid, all_samples
 from .gltf_writer import GltfBuilder, dumps
 

@@ -115,12 +115,12 @@ class InvalidSample:
 
 
 def all_samples() -> list[Sample]:
-    from . import scenes_features, scenes_hard, scenes_paper
+    from .scenes import features as scenes_features, hard as scenes_hard, paper as scenes_paper
 
     return [*scenes_paper.SAMPLES, *scenes_features.SAMPLES, *scenes_hard.SAMPLES]
 
 
 def all_invalid() -> list[InvalidSample]:
-    from . import scenes_invalid
+    from .scenes import invalid as scenes_invalid
 
     return list(scenes_invalid.SAMPLES)

@@ -18,9 +18,10 @@ from pathlib import Path
 import numpy as np
 
 from burnish import __version__
-from burnish.tools import png, scratches
-from burnish.tools.scratch_io import NORMAL_ENCODING, pixels_sha256
-from burnish.tools.scratches import PitLayer, ScratchParams
+from burnish.tools import png
+from burnish.tools.scratches import generator as scratches
+from burnish.tools.scratches.files import NORMAL_ENCODING, pixels_sha256
+from burnish.tools.scratches.generator import PitLayer, ScratchParams
 
 BITS = 16
 TOP = 2**BITS - 1

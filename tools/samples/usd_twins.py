@@ -2,7 +2,7 @@
 
 A twin is the sample's glTF asset converted to binary USD (usdc: 8× smaller than text for these
 meshes, byte-identical across builds; `burnish convert NAME.usdc NAME.usda` shows it as text)
-(:func:`burnish.tools.usd_convert.convert`)
+(:func:`burnish.tools.usd.convert.convert`)
 with ``copy_images=False``: its UsdUVTextures read the shared scratch maps as
 ``../textures/NAME.png``, so no image is stored twice. The layer holds no timestamp and no
 absolute path (the converter records the source's file name only), so the same sample gives
@@ -30,7 +30,7 @@ def build_twin(sample: Sample, folder: Path, make_gltf) -> dict[str, bytes]:
     (:func:`~burnish.tools.samples.build.build_sample`; a ``.glb`` sample is rebuilt with
     ``glb=False``).
     """
-    from burnish.tools.usd_convert import convert
+    from burnish.tools.usd.convert import convert
 
     relative = sample.usd
     if relative is None:

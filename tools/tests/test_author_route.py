@@ -23,9 +23,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from burnish.tools.gltf_asset import Asset
+from burnish.tools.material.asset import Asset
 from burnish.tools.png import encode_png
-from burnish.tools.validate import EXTENSION, KHR_MATERIALS_ANISOTROPY
+from burnish.tools.validate.rules import EXTENSION, KHR_MATERIALS_ANISOTROPY
 
 ROOT = Path(__file__).resolve().parents[2]
 pytest.importorskip("pxr")

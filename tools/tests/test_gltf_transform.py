@@ -22,8 +22,8 @@ from pathlib import Path
 
 import pytest
 
-from burnish.tools.gltf_asset import Asset
-from burnish.tools.validate import EXTENSION, validate_path
+from burnish.tools.material.asset import Asset
+from burnish.tools.validate.rules import EXTENSION, validate_path
 
 ROOT = Path(__file__).resolve().parents[2]
 NODE_DIR = ROOT / "tools" / "node"
@@ -127,7 +127,7 @@ def test_default_prune_keeps_tangents_of_scratch_mapped_primitives_only(tmp_path
 def test_every_output_passes_the_khronos_validator(outputs):
     """The Khronos glTF-Validator (one Node run for all outputs): no errors, no warnings, and only the
     informations every asset with an unknown extension gets (khronos_validator.EXPECTED_INFOS)."""
-    from burnish.tools import khronos_validator
+    from burnish.tools.validate import khronos as khronos_validator
 
     paths = [path for pair in outputs.values() for path in pair]
     problems = {str(path): khronos_validator.unexpected(report)

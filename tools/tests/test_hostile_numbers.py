@@ -238,7 +238,7 @@ def test_non_string_node_and_material_names_convert(tmp_path, capsys):
 def test_failed_conversion_leaves_no_textures_folder_and_no_layer(tmp_path, capsys, monkeypatch):
     """A failure after the images were copied (here: while writing the nodes) removes them, the
     textures folder and the output folder the command made."""
-    from burnish.tools import usd_convert_from_gltf
+    from burnish.tools.usd import from_gltf as usd_convert_from_gltf
 
     (tmp_path / "in").mkdir()
     asset = scratched_quad(tmp_path / "in")
@@ -330,7 +330,7 @@ def test_usd_layer_with_hostile_kept_json_gives_a_clean_error(tmp_path, capsys, 
     pytest.importorskip("pxr")
     from pxr import Sdf
 
-    from burnish.tools.usd_conventions import JSON_KEY
+    from burnish.tools.usd.conventions import JSON_KEY
 
     asset = scratched_quad(tmp_path)
     assert main(["convert", str(asset), str(tmp_path / "twin.usda")]) == 0

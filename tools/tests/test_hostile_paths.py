@@ -138,7 +138,7 @@ def test_usd_texture_refusal_reaches_the_loader_and_validate(tmp_path):
     """The loader (load_any, used by render and reference render) and validate refuse the same texture."""
     from burnish.scene.errors import SceneError
     from burnish.scene.loading import load_any
-    from burnish.tools.usd_validate import validate_stage
+    from burnish.tools.usd.validate import validate_stage
 
     world = h.world(tmp_path)
     stage = world.asset / "scene.usda"

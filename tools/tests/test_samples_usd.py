@@ -71,7 +71,7 @@ def test_twin_references_the_shared_textures_by_relative_path(sample):
 
 @pytest.mark.parametrize("sample", TWINS, ids=lambda s: s.name)
 def test_twin_passes_burnish_validate(sample):
-    from burnish.tools.usd_validate import validate_stage   # what `burnish validate NAME.usda` runs
+    from burnish.tools.usd.validate import validate_stage   # what `burnish validate NAME.usda` runs
 
     diagnostics = validate_stage(SAMPLES / sample.usd, file=f"samples/{sample.usd}")
     assert [d.format() for d in diagnostics if d.severity == "error"] == []

@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 
 from burnish import cli
-from burnish.tools import png, scratch_io, scratch_raster, scratches
+from burnish.tools import png
+from burnish.tools.scratches import files as scratch_io, generator as scratches, raster as scratch_raster
 
 # One 16-bit code step in decoded units; |n| of a decoded texel is 1 within about √3 of them.
 STEP16 = 2.0 / 65535.0

@@ -20,9 +20,9 @@ import numpy as np
 import pytest
 
 from burnish import cli
-from burnish.tools.gltf_asset import Asset
+from burnish.tools.material.asset import Asset
 from burnish.tools.png import encode_png
-from burnish.tools.validate import KHR_MATERIALS_ANISOTROPY
+from burnish.tools.validate.rules import KHR_MATERIALS_ANISOTROPY
 
 pytest.importorskip("pxr")
 

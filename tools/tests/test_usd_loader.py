@@ -23,7 +23,7 @@ from burnish.scene import gltf, usd
 from burnish.scene.errors import SceneError
 from burnish.scene.loading import load_any
 from burnish.scene.model import Texture
-from burnish.tools.usd_convert import convert
+from burnish.tools.usd.convert import convert
 from burnish.viewer.tests.gltf_builder import GltfBuilder, constant_normal_map, cube, quad
 
 SAMPLES = Path(__file__).resolve().parents[2] / "samples"

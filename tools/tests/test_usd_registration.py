@@ -14,8 +14,8 @@ import sys
 
 import pytest
 
-from burnish.tools.usd_cli import ALLOWED_EXTS, SEARCH_PATHS, usd_environment
-from burnish.tools.usd_registry import NODE_ID
+from burnish.tools.usd.cli import ALLOWED_EXTS, SEARCH_PATHS, usd_environment
+from burnish.tools.usd.registry import NODE_ID
 
 # The node's typed inputs, a few of CONTRACT.md's (test_usd_schema.py checks them all).
 TYPED_INPUTS = {"exponents": "float2", "energyConserving": "bool", "diffuseColor": "color3f", "distribution": "token"}
@@ -59,7 +59,7 @@ def test_import_burnish_does_not_import_usd_core():
 
 def test_registration_happens_once_however_often_sdr_is_imported():
     code = ("import json\nimport burnish\nfrom pxr import Sdr\nimport importlib\nfrom pxr import UsdShade\n"
-            "from burnish.tools.usd_registry import register_shader_node\nregister_shader_node()\n"
+            "from burnish.tools.usd.registry import register_shader_node\nregister_shader_node()\n"
             f"nodes = [n for n in Sdr.Registry().GetShaderNodesByIdentifier({NODE_ID!r}) "
             "if n.GetSourceType() == 'scratchedAnisotropy']\nprint(json.dumps({'count': len(nodes)}))")
     assert run_python(code) == {"count": 1}

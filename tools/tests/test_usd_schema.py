@@ -15,7 +15,7 @@ import pytest
 from pxr import Gf, Plug, Sdf, Sdr, Usd, UsdShade
 
 from burnish.schema import SDR_SEARCH_PATH, SHADER_DEFS, USD_PLUGIN_INFO
-from burnish.tools.usd_registry import (
+from burnish.tools.usd.registry import (
     NODE_ID,
     PLUGIN_NAME,
     RENDER_CONTEXT,

@@ -1,6 +1,6 @@
 """KHR_texture_transform ⇄ UsdTransform2d under st = (u, 1 − v), checked by mapping sample coordinates.
 
-The derivation is in ``burnish.tools.usd_conventions``: ρ = r (degrees), σ = s,
+The derivation is in ``burnish.tools.usd.conventions``: ρ = r (degrees), σ = s,
 t = (o_x + s_y sin r, 1 − o_y − s_y cos r). Here both sides sample the same texel: for random
 transforms and coordinates, glTF's ``uv' = M uv`` and USD's ``st' = T2d(st)`` satisfy
 ``st' = F(uv')`` with ``F(u, v) = (u, 1 − v)``, in both directions, and the matrix sign is pinned
@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 from pxr import Usd, UsdShade
 
-from burnish.tools.usd_conventions import (khr_matrix, khr_to_transform2d, transform2d_matrix, transform2d_to_khr,
+from burnish.tools.usd.conventions import (khr_matrix, khr_to_transform2d, transform2d_matrix, transform2d_to_khr,
                                            uv_to_st)
-from burnish.tools.usd_convert import convert
+from burnish.tools.usd.convert import convert
 from burnish.viewer.tests.gltf_builder import scratched_quad
 
 RNG_SEED = 20240607

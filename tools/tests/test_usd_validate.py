@@ -13,8 +13,8 @@ import sys
 import pytest
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdShade
 
-from burnish.tools.usd_convert import convert
-from burnish.tools.usd_validate import validate_stage
+from burnish.tools.usd.convert import convert
+from burnish.tools.usd.validate import validate_stage
 from burnish.tools.tests.test_usd_loader import SAMPLE_ASSETS, featured
 from burnish.viewer.tests.gltf_builder import scratched_quad
 

@@ -17,8 +17,8 @@ import pytest
 
 from burnish import cli
 from burnish.schema import CORE_SCHEMAS, INVALID_EXAMPLES, MATERIAL_SCHEMA, VALID_EXAMPLES
-from burnish.tools import validate
-from burnish.tools.validate import EXTENSION, validate_path
+from burnish.tools.validate import rules as validate
+from burnish.tools.validate.rules import EXTENSION, validate_path
 
 EXT_POINTER = f"/materials/0/extensions/{EXTENSION}"
 VALID = sorted(VALID_EXAMPLES.glob("*.json"))
@@ -360,8 +360,8 @@ def test_glb_buffer_longer_than_its_bin_chunk(tmp_path):
 @pytest.fixture(autouse=True)
 def only_validate_command(monkeypatch):
     """Run ``burnish.cli.main`` with this command alone, so other commands' imports cannot interfere."""
-    assert "burnish.tools.validate_cli" in cli.COMMAND_MODULES
-    monkeypatch.setattr(cli, "COMMAND_MODULES", ("burnish.tools.validate_cli",))
+    assert "burnish.tools.validate.cli" in cli.COMMAND_MODULES
+    monkeypatch.setattr(cli, "COMMAND_MODULES", ("burnish.tools.validate.cli",))
 
 
 def run_cli(capsys, *args) -> tuple[int, str, str]:

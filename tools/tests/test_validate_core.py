@@ -16,7 +16,7 @@ import pytest
 
 from burnish.scene.errors import SceneError
 from burnish.scene.gltf import load
-from burnish.tools.validate import ERROR, validate_path
+from burnish.tools.validate.rules import ERROR, validate_path
 
 from . import hostile_assets as h
 

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from burnish.scene.errors import SceneError
-from burnish.tools.gltf_asset import Asset
+from burnish.tools.material.asset import Asset
 from burnish.tools.png import encode_png, read_png
-from burnish.tools.validate import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM, validate_path
-from burnish.tools.validate_traps import normal_map_statistics
+from burnish.tools.validate.rules import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM, validate_path
+from burnish.tools.validate.traps import normal_map_statistics
 
 ROOT = Path(__file__).resolve().parents[2]
 SAMPLE = ROOT / "samples" / "khr-anisotropy-scratches.glb"
