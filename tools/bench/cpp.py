@@ -24,7 +24,7 @@ import subprocess
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 CPP_BUILD = REPO / "build" / "cpp"
 VECTORS = REPO / "conformance" / "vectors" / "brdf.json"
 GLSL_WIDTH = 16384          # evaluations per GLSL draw (one row of an RGBA32F target)

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from burnish.errors import UsageError
 
-NODE_DIR = Path(__file__).resolve().parent / "node"
+NODE_DIR = Path(__file__).resolve().parents[1] / "node"
 SCRIPT = NODE_DIR / "validate.mjs"
 ERROR, WARNING, INFO, HINT = 0, 1, 2, 3
 SEVERITY_NAMES = {ERROR: "error", WARNING: "warning", INFO: "info", HINT: "hint"}
