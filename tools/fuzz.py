@@ -409,7 +409,8 @@ def run_target(target: str, workspace: Workspace, files: dict[str, bytes]) -> No
         load(case)
     elif target == "validate":
         from burnish.scene.gltf import load
-        from burnish.tools.validate.rules import has_errors, validate_path
+        from burnish.tools.validate.check import validate_path
+        from burnish.tools.validate.report import has_errors
 
         if has_errors(validate_path(case)):
             raise CheckFailed("burnish validate reports errors")

@@ -22,7 +22,7 @@ import numpy as np
 
 from burnish.errors import UsageError
 
-from burnish.tools.validate.rules import USD_SUFFIXES
+from burnish.tools.validate.reading import USD_SUFFIXES
 
 from .render_cli import DEFORMATIONS, TECHNIQUES, TONEMAPS, load_scene
 

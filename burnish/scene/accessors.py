@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from burnish.tools.validate.rules import pointer_join, preview
+from burnish.tools.validate.values import pointer_join, preview
 
 from .document import Document
 from .confine import file_size

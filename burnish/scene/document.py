@@ -12,7 +12,7 @@ import math
 from pathlib import Path
 from typing import NoReturn
 
-from burnish.tools.validate.rules import index_message, pointer_join, preview
+from burnish.tools.validate.values import index_message, pointer_join, preview
 
 from .confine import Budget
 from .errors import SceneError

@@ -39,8 +39,10 @@ from pathlib import Path
 
 import numpy as np
 
-from burnish.tools.validate.rules import (ERROR, EXTENSION, GLB_MAGIC, WARNING, GlbError, decode_json, index_message,
-                                    parse_glb, pointer_join, preview, validate_json)
+from burnish.tools.validate.reading import GLB_MAGIC, GlbError, decode_json, parse_glb
+from burnish.tools.validate.report import ERROR, EXTENSION, WARNING
+from burnish.tools.validate.rules import validate_json
+from burnish.tools.validate.values import index_message, pointer_join, preview
 
 from . import limits
 from .accessors import Buffers

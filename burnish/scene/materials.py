@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from burnish.tools.validate.rules import EXTENSION, pointer_join
+from burnish.tools.validate.report import EXTENSION
+from burnish.tools.validate.values import pointer_join
 
 from . import limits
 from .accessors import Buffers

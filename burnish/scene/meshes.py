@@ -19,7 +19,7 @@ import re
 
 import numpy as np
 
-from burnish.tools.validate.rules import pointer_join
+from burnish.tools.validate.values import pointer_join
 
 from .accessors import INDEX_COMPONENTS, Buffers
 from .document import Document

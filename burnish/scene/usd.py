@@ -525,7 +525,7 @@ def read_asset_bytes(asset: str, limit: int) -> bytes:
 
 def _materials(reader: StageReader, materials_json: list[dict], table) -> list:
     """Material objects through the glTF loader's material reading (the same defaults and checks)."""
-    from burnish.tools.validate.rules import validate_extension_object
+    from burnish.tools.validate.schema import validate_extension_object
 
     from .document import Document
     from .materials import _material

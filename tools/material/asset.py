@@ -22,8 +22,10 @@ from urllib.parse import unquote
 import numpy as np
 
 from burnish.errors import UsageError
-from burnish.tools.validate.rules import ERROR, GLB_CHUNK_BIN, GLB_CHUNK_JSON, GLB_MAGIC, GLB_VERSION, \
-    GlbError, decode_json, find_non_finite, parse_glb
+from burnish.tools.validate.reading import (GLB_CHUNK_BIN, GLB_CHUNK_JSON, GLB_MAGIC, GLB_VERSION, GlbError,
+                                            decode_json, parse_glb)
+from burnish.tools.validate.report import ERROR
+from burnish.tools.validate.values import find_non_finite
 
 ALIGN = 4                       # glTF 2.0 §3.6.2.4: accessor data aligned to 4 bytes suffices for all types
 ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER = 34962, 34963

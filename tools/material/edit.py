@@ -40,7 +40,8 @@ import numpy as np
 from burnish.errors import UsageError
 from burnish.scene.meshes import smooth_normals
 from burnish.tools.material.asset import ELEMENT_ARRAY_BUFFER, Asset
-from burnish.tools.validate.rules import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM, validate_extension_object
+from burnish.tools.validate.report import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM
+from burnish.tools.validate.schema import validate_extension_object
 
 # A material counts as metallic for --all-metallic when its metallicFactor (glTF default 1)
 # is at least this: the glTF metal/dielectric split is binary, authored values sit at 0 or 1.

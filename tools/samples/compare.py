@@ -225,7 +225,7 @@ def _float32_words(data: bytes) -> np.ndarray:
 
 
 def _glb_difference(old: bytes, new: bytes) -> str | None:
-    from burnish.tools.validate.rules import parse_glb
+    from burnish.tools.validate.reading import parse_glb
 
     a, b = parse_glb(old), parse_glb(new)
     why = _json_difference(json.loads(a.json_bytes), json.loads(b.json_bytes), "")

@@ -25,7 +25,7 @@ import pytest
 
 from burnish.tools.material.asset import Asset
 from burnish.tools.png import encode_png
-from burnish.tools.validate.rules import EXTENSION, KHR_MATERIALS_ANISOTROPY
+from burnish.tools.validate.report import EXTENSION, KHR_MATERIALS_ANISOTROPY
 
 ROOT = Path(__file__).resolve().parents[2]
 pytest.importorskip("pxr")

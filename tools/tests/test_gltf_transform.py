@@ -23,7 +23,8 @@ from pathlib import Path
 import pytest
 
 from burnish.tools.material.asset import Asset
-from burnish.tools.validate.rules import EXTENSION, validate_path
+from burnish.tools.validate.check import validate_path
+from burnish.tools.validate.report import EXTENSION
 
 ROOT = Path(__file__).resolve().parents[2]
 NODE_DIR = ROOT / "tools" / "node"

@@ -19,7 +19,8 @@ from burnish.conformance.model.brdf import fallback_roughness
 from burnish.errors import UsageError
 from burnish.tools.material import edit as material_edit
 from burnish.tools.material.asset import Asset
-from burnish.tools.validate.rules import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM, validate_path
+from burnish.tools.validate.check import validate_path
+from burnish.tools.validate.report import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM
 
 ROOT = Path(__file__).resolve().parents[2]
 LAMP = ROOT / "samples" / "khr-anisotropy-scratches.glb"

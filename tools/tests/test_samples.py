@@ -18,11 +18,11 @@ import pytest
 
 from burnish.tools.validate import khronos as khronos_validator
 from burnish.tools.samples import build, environments, geometry, materials, mikktspace, textures
-from burnish.tools.samples.catalog import all_invalid, all_samples
+from burnish.tools.samples.scenes import all_invalid, all_samples
 from burnish.tools.samples.scenes.features import rotation_uv_transform
 from burnish.tools.samples.scenes.hard import CLAMP_TARGETS, clamp_scale, delta_at_scale
 from burnish.tools.samples.scenes.invalid import FOLDER, expected_text, loader_message
-from burnish.tools.validate.rules import validate_bytes, validate_path
+from burnish.tools.validate.check import validate_bytes, validate_path
 
 REPO = build.REPO
 SAMPLES = build.SAMPLES_DIR

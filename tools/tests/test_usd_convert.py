@@ -23,7 +23,8 @@ from burnish.scene import gltf
 from burnish.tools.usd.conventions import fallback_roughness, get_exact, uv_to_st
 from burnish.tools.usd.convert import convert
 from burnish.tools.usd.registry import NODE_ID, RENDER_CONTEXT
-from burnish.tools.validate.rules import EXTENSION, validate_path
+from burnish.tools.validate.check import validate_path
+from burnish.tools.validate.report import EXTENSION
 from burnish.tools.tests.test_usd_loader import (GEOMETRY_TOLERANCE, SAMPLE_ASSETS, featured, featured_builder,
                                                  scene_differences)
 from burnish.viewer.tests.gltf_builder import quad, scratched_quad
@@ -38,7 +39,7 @@ def extension_objects(path: Path) -> list:
     order; it is replaced by ``"<texture>"`` here, and the texture it names is compared by
     content (image and sampler) in :func:`scene_differences`.
     """
-    from burnish.tools.validate.rules import decode_json, parse_glb
+    from burnish.tools.validate.reading import decode_json, parse_glb
 
     data = path.read_bytes()
     document = decode_json(parse_glb(data).json_bytes if path.suffix == ".glb" else data, str(path))[0]

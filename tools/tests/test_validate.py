@@ -17,8 +17,12 @@ import pytest
 
 from burnish import cli
 from burnish.schema import CORE_SCHEMAS, INVALID_EXAMPLES, MATERIAL_SCHEMA, VALID_EXAMPLES
-from burnish.tools.validate import rules as validate
-from burnish.tools.validate.rules import EXTENSION, validate_path
+from burnish.tools.validate.check import validate_path
+from burnish.tools.validate.reading import GLB_CHUNK_BIN, GLB_CHUNK_JSON
+from burnish.tools.validate.report import EXTENSION, has_errors
+from burnish.tools.validate.rules import validate_document
+from burnish.tools.validate.schema import schema_registry
+from burnish.tools.validate.values import loads
 
 EXT_POINTER = f"/materials/0/extensions/{EXTENSION}"
 VALID = sorted(VALID_EXAMPLES.glob("*.json"))
@@ -93,10 +97,10 @@ def glb_bytes(document: dict, bin_data: bytes | None = None) -> bytes:
     """A GLB container: 12-byte header, space-padded JSON chunk, optional zero-padded BIN chunk."""
     text = json.dumps(document).encode("utf-8")
     text += b" " * (-len(text) % 4)
-    body = struct.pack("<II", len(text), validate.GLB_CHUNK_JSON) + text
+    body = struct.pack("<II", len(text), GLB_CHUNK_JSON) + text
     if bin_data is not None:
         bin_data += b"\0" * (-len(bin_data) % 4)
-        body += struct.pack("<II", len(bin_data), validate.GLB_CHUNK_BIN) + bin_data
+        body += struct.pack("<II", len(bin_data), GLB_CHUNK_BIN) + bin_data
     return b"glTF" + struct.pack("<II", 2, 12 + len(body)) + body
 
 
@@ -140,7 +144,7 @@ def test_schema_properties_document_defaults_and_ranges_of_the_contract():
 def test_schema_registry_resolves_core_refs_offline_and_nothing_else():
     from referencing.exceptions import Unresolvable
 
-    resolver = validate.schema_registry().resolver(base_uri=MATERIAL_SCHEMA.name)
+    resolver = schema_registry().resolver(base_uri=MATERIAL_SCHEMA.name)
     info = resolver.lookup("material.normalTextureInfo.schema.json").contents
     assert info["properties"]["scale"]["default"] == 1
     with pytest.raises(Unresolvable):
@@ -154,7 +158,7 @@ def test_examples_cover_every_distribution_and_deformation():
     assert len(VALID) >= 6 and len(INVALID) >= 10
     seen = {"distribution": set(), "deformation": set()}
     for path in VALID:
-        value = validate.loads(path.read_text(encoding="utf-8"))
+        value = loads(path.read_text(encoding="utf-8"))
         extension = value.get("extensions", {}).get(EXTENSION, value)
         for name in seen:
             seen[name].add(extension.get(name, CONTRACT_DEFAULTS[name]))
@@ -164,7 +168,7 @@ def test_examples_cover_every_distribution_and_deformation():
 @pytest.mark.parametrize("example", VALID, ids=lambda p: p.stem)
 def test_valid_example_is_accepted(example):
     diagnostics = validate_path(example)
-    assert not validate.has_errors(diagnostics)
+    assert not has_errors(diagnostics)
     assert lines(diagnostics) == expected_lines(example)
 
 
@@ -173,7 +177,7 @@ def test_invalid_example_is_rejected_with_its_documented_message(example):
     expected = expected_lines(example)
     assert expected, f"{example.name} needs a sidecar {example.stem}.expected.txt"
     diagnostics = validate_path(example)
-    assert validate.has_errors(diagnostics)
+    assert has_errors(diagnostics)
     assert lines(diagnostics) == expected
 
 
@@ -436,7 +440,7 @@ def test_document_rules_do_not_mutate_the_input():
     document = clean_document()
     document["materials"][0]["extensions"][EXTENSION]["exponents"] = [100, -3]
     before = copy.deepcopy(document)
-    validate.validate_document(document, file="x.gltf")
+    validate_document(document, file="x.gltf")
     assert document == before
 
 
@@ -452,7 +456,7 @@ def test_document_rules_do_not_mutate_the_input():
 def test_image_uris_must_stay_inside_the_folder(tmp_path, uri, message):
     document = clean_document()
     document["images"][0]["uri"] = uri
-    problems = validate.validate_path(write_gltf(tmp_path, document))
+    problems = validate_path(write_gltf(tmp_path, document))
     assert [p.pointer for p in problems] == ["/images/0/uri"]
     assert message in problems[0].message
 
@@ -462,4 +466,4 @@ def test_existing_relative_uri_is_accepted(tmp_path):
     document["images"][0]["uri"] = "textures/scratch%20map.png"
     (tmp_path / "textures").mkdir()
     (tmp_path / "textures" / "scratch map.png").write_bytes(base64.b64decode(clean_document()["images"][0]["uri"][22:]))
-    assert validate.validate_path(write_gltf(tmp_path, document)) == []
+    assert validate_path(write_gltf(tmp_path, document)) == []

@@ -16,7 +16,8 @@ import pytest
 
 from burnish.scene.errors import SceneError
 from burnish.scene.gltf import load
-from burnish.tools.validate.rules import ERROR, validate_path
+from burnish.tools.validate.check import validate_path
+from burnish.tools.validate.report import ERROR
 
 from . import hostile_assets as h
 

@@ -90,7 +90,7 @@ def kept_json(text, where: str, what: str = f"customData {JSON_KEY}") -> dict:
     The text comes from the stage, so it is untrusted like any asset: not a string, not JSON,
     or not an object is an error, not a traceback.
     """
-    from burnish.tools.validate.rules import loads   # nesting- and number-limited, as for a glTF file
+    from burnish.tools.validate.values import loads   # nesting- and number-limited, as for a glTF file
 
     if not isinstance(text, str):
         raise KeptJsonError(f"{where}: {what} is a {type(text).__name__}, not a JSON string")

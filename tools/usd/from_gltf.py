@@ -52,7 +52,7 @@ class GltfSource:
         from burnish.scene.accessors import Buffers
         from burnish.scene.document import Document
         from burnish.scene.meshes import Meshes
-        from burnish.tools.validate.rules import GLB_MAGIC, decode_json, parse_glb
+        from burnish.tools.validate.reading import GLB_MAGIC, decode_json, parse_glb
 
         self.path, self.file = path, str(path)
         scene = gltf.load(path)                      # raises SceneError (exit 2) on anything unsafe

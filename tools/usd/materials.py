@@ -36,7 +36,7 @@ from burnish.tools.usd.conventions import (EXACT_KEY, JSON_KEY, as_float32, fall
                                            kept_json, khr_to_transform2d, set_exact, shortest_float32, st_name,
                                            texcoord_of, transform2d_to_khr)
 from burnish.tools.usd.registry import NODE_ID, RENDER_CONTEXT
-from burnish.tools.validate.rules import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM
+from burnish.tools.validate.report import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM
 
 KHR_MATERIALS_EMISSIVE_STRENGTH = "KHR_materials_emissive_strength"
 PREVIEW_SURFACE = "UsdPreviewSurface"

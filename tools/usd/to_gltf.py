@@ -154,7 +154,8 @@ def usd_to_gltf(source: Path, target: Path) -> list[str]:
 
     from burnish.scene.usd import StageReader
     from burnish.tools.usd.lights_cameras import read_camera, read_light
-    from burnish.tools.validate.rules import ERROR, WARNING, validate_path
+    from burnish.tools.validate.check import validate_path
+    from burnish.tools.validate.report import ERROR, WARNING
 
     reader = StageReader(source)
     writer = GltfWriter()

@@ -36,7 +36,8 @@ from burnish.tools.usd.conventions import BITANGENT_SIGNS, TANGENTS, get_exact, 
 from burnish.tools.usd.materials import (EXTENSION_INPUTS, PREVIEW_SURFACE, SIGNED_BIAS, SIGNED_SCALE, UV_TEXTURE,
                                          NetworkReader, input_token, input_source, node_of)
 from burnish.tools.usd.registry import NODE_ID
-from burnish.tools.validate.rules import ERROR, EXTENSION, WARNING, Diagnostic, validate_extension_object
+from burnish.tools.validate.report import Diagnostic, ERROR, EXTENSION, WARNING
+from burnish.tools.validate.schema import validate_extension_object
 
 FLOAT_TYPES = ("float", "double", "half")      # scalar types of Sdf value type names
 # glTF extension property → node input (the rest are named the same, EXTENSION_INPUTS).

@@ -70,7 +70,9 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from burnish.errors import CheckFailed
-    from burnish.tools.validate.rules import ERROR, USD_SUFFIXES, WARNING, read_bytes, validate_bytes
+    from burnish.tools.validate.check import validate_bytes
+    from burnish.tools.validate.reading import USD_SUFFIXES, read_bytes
+    from burnish.tools.validate.report import ERROR, WARNING
 
     # Read every file before checking any, so a typo in one name fails fast with exit code 2.
     # USD stages (by suffix) go to the USD validator, which opens them itself.

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from burnish.tools.validate.rules import ERROR, Diagnostic
+from burnish.tools.validate.report import Diagnostic, ERROR
 
 
 def _diagnostic(error, file: str, named: str | None = None) -> Diagnostic:

@@ -28,8 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-from burnish.tools.validate.rules import (DEFAULT_DISTRIBUTION, ERROR, EXTENSION, KHR_MATERIALS_ANISOTROPY,
-                                    KHR_TEXTURE_TRANSFORM, WARNING, Diagnostic, pointer_join)
+from burnish.tools.validate.report import (Diagnostic, ERROR, EXTENSION, KHR_MATERIALS_ANISOTROPY,
+                                           KHR_TEXTURE_TRANSFORM, WARNING)
+from burnish.tools.validate.schema import DEFAULT_DISTRIBUTION
+from burnish.tools.validate.values import pointer_join
 
 KNOWN_EXTENSIONS = (EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM)
 # difflib ratio above which a name counts as a misspelling of a known one: 0.9 catches one or two
