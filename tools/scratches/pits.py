@@ -12,14 +12,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from burnish.tools.scratches.params import ScratchParams
 from burnish.tools.scratches.raster import PitArrays
-
-if TYPE_CHECKING:
-    from burnish.tools.scratches.generator import ScratchParams
 
 
 def sincos_deg(degrees: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
