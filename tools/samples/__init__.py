@@ -12,7 +12,7 @@ gltf_writer   a minimal, deterministic glTF 2.0 writer (.gltf + .bin, or .glb)
 materials     material objects with the extension and its core fallback (spec eq. (40))
 environments  procedural equirectangular HDR environments (studio, outdoor, white) as EXR
 textures      scratch maps (burnish scratches) and hand-made maps (constant Δ, invalid texels)
-scenes_*      the samples: paper figures, feature matrices, hard cases, invalid assets
-catalog       the list of samples and what each needs
+scenes/       the samples: paper figures, feature matrices, hard cases, invalid assets
+catalog       what a sample is: its views, textures, USD twin; scenes.all_samples() lists them
 build         writing samples/, ``--check`` against the committed files, the README tables
 """

@@ -18,7 +18,8 @@ from burnish.tools.png import write_atomic
 
 from . import compare, environments, readme, scene_kit, textures, usd_twins
 from .scenes import invalid as scenes_invalid
-from .catalog import InvalidSample, Sample, all_invalid, all_samples
+from .catalog import InvalidSample, Sample
+from .scenes import all_invalid, all_samples
 from .gltf_writer import GltfBuilder, dumps
 
 REPO = Path(__file__).resolve().parents[2]

@@ -113,14 +113,3 @@ class InvalidSample:
     loader: str | None = None
     textures: tuple[str, ...] = ()
 
-
-def all_samples() -> list[Sample]:
-    from .scenes import features as scenes_features, hard as scenes_hard, paper as scenes_paper
-
-    return [*scenes_paper.SAMPLES, *scenes_features.SAMPLES, *scenes_hard.SAMPLES]
-
-
-def all_invalid() -> list[InvalidSample]:
-    from .scenes import invalid as scenes_invalid
-
-    return list(scenes_invalid.SAMPLES)

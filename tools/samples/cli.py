@@ -71,7 +71,7 @@ def run_build(args: argparse.Namespace) -> int:
 
 
 def run_list(args: argparse.Namespace) -> int:
-    from .catalog import all_invalid, all_samples
+    from .scenes import all_invalid, all_samples
 
     rows = [(s.name, s.title + (f" [{s.figure}]" if s.figure else "")) for s in all_samples()]
     rows += [(f"invalid/{s.name}", s.title) for s in all_invalid()]

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from . import environments, textures
-from .catalog import GROUPS, USD_TWINS, Sample, View, all_invalid, all_samples
+from .catalog import GROUPS, USD_TWINS, Sample, View
+from .scenes import all_invalid, all_samples
 
 
 def render_command(sample: Sample, view: View, number: int = 0) -> str:

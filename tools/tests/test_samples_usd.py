@@ -21,7 +21,8 @@ import pytest
 
 from burnish.scene import gltf, usd
 from burnish.tools.samples import build
-from burnish.tools.samples.catalog import USD_TWINS, all_samples
+from burnish.tools.samples.catalog import USD_TWINS
+from burnish.tools.samples.scenes import all_samples
 from burnish.tools.tests.test_usd_loader import scene_differences
 
 SAMPLES = build.SAMPLES_DIR
