@@ -72,10 +72,14 @@ setup() {
     log "creating $VENV with $python"
     "$python" -m venv "$VENV"
   fi
-  log "installing burnish and its dependencies into $VENV"
+  log "upgrading pip in $VENV"
   "$VENV/bin/python" -m pip install -q --disable-pip-version-check --upgrade pip
-  "$VENV/bin/python" -m pip install -q --disable-pip-version-check \
-      -c scripts/constraints.txt -e ".[dev]"
+  log "installing burnish (editable) and its dependencies into $VENV"
+  # setuptools tells every editable install to beware of folders named like the package; here
+  # the folders are the package (package-dir in pyproject.toml), so that note is left out.
+  PYTHONWARNINGS="ignore:Editable installation" "$VENV/bin/python" -m pip install -q \
+      --disable-pip-version-check -c scripts/constraints.txt -e ".[dev]"
+  log "ready: $VENV/bin/burnish --help"
   echo "$want" > "$STAMP"
 }
 
