@@ -12,7 +12,7 @@ from the USD file is what the glTF file holds:
   ``burnish convert`` writes the other way;
 - meshes as the loader triangulates them (normals, TANGENT from the tangent primvars, st back
   to uv), one primitive per material;
-- materials, cameras and lights through :mod:`burnish.tools.usd.materials` and
+- materials, cameras and lights through :mod:`burnish.tools.usd.material_reader` and
   :mod:`burnish.tools.usd.lights_cameras`, with the extension and its ``pbrMetallicRoughness``
   fallback; texture files are referenced where they lie inside the output folder, else copied
   beside the output (``.glb`` embeds them).

@@ -33,8 +33,8 @@ from pathlib import Path
 import numpy as np
 
 from burnish.tools.usd.conventions import BITANGENT_SIGNS, TANGENTS, get_exact, st_name
-from burnish.tools.usd.materials import (EXTENSION_INPUTS, PREVIEW_SURFACE, SIGNED_BIAS, SIGNED_SCALE, UV_TEXTURE,
-                                         NetworkReader, input_token, input_source, node_of)
+from burnish.tools.usd.material_reader import NetworkReader, input_source, input_token, node_of
+from burnish.tools.usd.materials import EXTENSION_INPUTS, PREVIEW_SURFACE, SIGNED_BIAS, SIGNED_SCALE, UV_TEXTURE
 from burnish.tools.usd.registry import NODE_ID
 from burnish.tools.validate.report import Diagnostic, ERROR, EXTENSION, WARNING
 from burnish.tools.validate.schema import validate_extension_object
