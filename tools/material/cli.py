@@ -150,10 +150,11 @@ def _scratch(args):
 
 def _finish(asset, materials, args, notes: list[str]) -> int:
     from burnish.tools.material import edit as material_edit
+    from burnish.tools.material.tangents import ensure_tangents
     from burnish.tools.validate.check import validate_path
     from burnish.tools.validate.report import has_errors
 
-    notes += material_edit.ensure_tangents(asset, materials)
+    notes += ensure_tangents(asset, materials)
     notes += material_edit.apply_anisotropy(
         asset, materials, strength=args.anisotropy_strength, rotation=args.anisotropy_rotation,
         texture=material_edit.ScratchMap.from_file(args.anisotropy_texture) if args.anisotropy_texture else None)
@@ -207,7 +208,7 @@ def run_import(args) -> int:
 
 def run_tangents(args) -> int:
     from burnish.tools.material.asset import Asset
-    from burnish.tools.material.edit import ensure_tangents
+    from burnish.tools.material.tangents import ensure_tangents
     from burnish.tools.validate.report import EXTENSION
 
     asset = Asset.read(args.asset)

@@ -1,4 +1,4 @@
-"""``burnish material`` and ``burnish tangents`` (tools/material_edit.py, tools/mesh_import.py).
+"""``burnish material`` and ``burnish tangents`` (tools/material/).
 
 Each test names the asset it edits and what must hold afterwards: the rest of the asset byte for
 byte, the texture scale a density asks for on a mesh of known size, the eq. (29) fallback from the
