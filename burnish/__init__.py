@@ -2,9 +2,13 @@
 
 Layout inside the installed package (the repository folders in brackets):
 
-- ``burnish.conformance.model`` (``conformance/model``): the float64 numpy reference model,
-  the executable definition of the spec.
-- ``burnish.tools`` (``tools/``): validator, scratch-map generator, converters, benchmarks.
+- ``burnish`` itself (``burnish/``): the ``burnish`` command (:mod:`.cli`), the scene model and
+  its glTF/USD loaders (:mod:`.scene`), and what every room writes with (:mod:`.png`,
+  :mod:`.exr`, :mod:`.outputs`, :mod:`.errors`).
+- ``burnish.conformance`` (``conformance/``): the float64 numpy reference model (the executable
+  definition of the spec), the CPU reference renderer, the conformance cases and runner.
+- ``burnish.tools`` (``tools/``): validate, usd, scratches, material, samples, bench (one
+  sub-package per concern; ``tools/__init__.py`` lists them).
 - ``burnish.viewer`` (``viewer/``): the moderngl reference viewer.
 - ``burnish.schema`` (``schema/``): JSON Schema and USD shader definitions.
 """
