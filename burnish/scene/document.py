@@ -47,7 +47,7 @@ class Document:
     Parameters
     ----------
     json : dict
-        The parsed JSON, already through ``burnish.tools.validate.rules`` (so no NaN or Infinity).
+        The parsed JSON, already through ``burnish.tools.validate`` (so no NaN or Infinity).
     file : str
         The asset as the caller named it; every message starts with it.
     folder : Path

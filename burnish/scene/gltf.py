@@ -12,7 +12,7 @@ What is read
 
 What is refused or reported
 ---------------------------
-- Before anything is decoded, the JSON goes through ``burnish.tools.validate.rules`` (the schema and
+- Before anything is decoded, the JSON goes through ``burnish.tools.validate`` (the schema and
   the spec's rules for the extension, NaN/Infinity anywhere, the GLB container): its errors
   are the loader's errors, its warnings go to ``Scene.warnings``.
 - Errors raise :class:`~burnish.scene.errors.SceneError` (exit 2 on the command line), one

@@ -5,7 +5,7 @@ textures; KHR_texture_transform on every texture slot (its ``texCoord`` override
 KHR_materials_anisotropy; KHR_materials_emissive_strength (folded into ``emissive``); and
 EXT_materials_scratched_anisotropy with the spec's defaults (CONTRACT.md property table). The
 extension object has already passed the schema and the spec's rules in
-``burnish.tools.validate.rules`` when this module reads it.
+``burnish.tools.validate`` when this module reads it.
 
 Every material of the document is read and every image it uses is decoded once, even if no
 node draws the material, so that a broken texture fails the same way whichever scene is shown.
@@ -210,7 +210,7 @@ def read_anisotropy(doc: Document, textures: Textures, material: dict, where: st
 def _scratched(doc: Document, textures: Textures, extension: dict, at: str) -> ScratchedAnisotropy:
     """EXT_materials_scratched_anisotropy; absent properties take the spec's defaults.
 
-    The ranges are the schema's, already checked by ``burnish.tools.validate.rules``; only the types
+    The ranges are the schema's, already checked by ``burnish.tools.validate``; only the types
     are read here.
     """
     defaults = ScratchedAnisotropy()

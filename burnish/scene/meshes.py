@@ -9,7 +9,7 @@ skipped with a warning naming the primitive.
   its own three vertices; a warning says so.
 - No TANGENT with a normal map or KHR_materials_anisotropy: a warning (a renderer may derive
   a frame from UV derivatives). With EXT_materials_scratched_anisotropy a missing NORMAL or
-  TANGENT makes the asset invalid; ``burnish.tools.validate.rules`` reports it before this runs.
+  TANGENT makes the asset invalid; ``burnish.tools.validate`` reports it before this runs.
 - Every index must be below the vertex count and every attribute must have POSITION's count.
 """
 
