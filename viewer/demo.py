@@ -82,7 +82,7 @@ def groove_scratch_map(size: int = 256, count: int = 24, depth: float = 0.6) -> 
 
 
 def scratch_map(size: int = 512, seed: int = 7) -> np.ndarray:
-    """A directional scratch map from burnish.tools.scratches.generator (16-bit codes)."""
+    """A directional scratch map from burnish.tools.scratches (16-bit codes)."""
     from burnish.tools.scratches import generator as scratches
 
     return scratches.generate(scratches.preset("directional", size=size, seed=seed), bits=16).normal

@@ -1,6 +1,6 @@
 """Core glTF structure and USD stages checked by ``burnish validate`` with the loaders' own code.
 
-The schema and the spec's rules (:mod:`burnish.tools.validate.rules`) say whether the extension is
+The schema and the spec's rules (:mod:`burnish.tools.validate`) say whether the extension is
 used correctly; whether the asset can be *loaded* (accessors inside their buffer views,
 buffer views inside buffers, buffers as long as their ``byteLength``, indices in range, node
 graphs without cycles or shared children, dangling node/mesh/material/camera/light indices,
