@@ -5,6 +5,7 @@ samples, scratches) either completes or removes what it made:
 
 - :func:`replace_from_temporary`: write a file under a temporary name in the target's folder,
   then rename it onto the target (a reader never sees half a file; a failure leaves no file);
+- :func:`write_atomic`: the same for bytes (or a stream) already in hand, flushed to disk;
 - :class:`NewFiles`: remember every file and folder a multi-file writer creates, and remove
   them again if the writer fails (files it did not create are never touched);
 - :func:`output_folder`: create the folder an output goes into (commands accept ``-o
@@ -36,6 +37,44 @@ def replace_from_temporary(target: str | os.PathLike, *, suffix: str | None = No
         os.replace(temporary, target)
     finally:
         temporary.unlink(missing_ok=True)
+
+
+def write_atomic(path: str | os.PathLike, data: bytes | None = None, *, writer=None) -> None:
+    """Write a file atomically: a temporary file in the same folder, then ``os.replace``.
+
+    A reader never sees a half-written file, and a failure leaves any previous file intact.
+
+    Parameters
+    ----------
+    path : path of the file to create or replace.
+    data : the bytes to write; or
+    writer : a callable ``writer(file)`` that streams the content into a binary file object.
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        give_default_mode(tmp)
+        with os.fdopen(fd, "wb") as file:
+            if writer is not None:
+                writer(file)
+            else:
+                file.write(data)
+            file.flush()
+            os.fsync(file.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def give_default_mode(path: str | os.PathLike) -> None:
+    """mkstemp makes a file private (0600); give it the mode a plain ``open()`` would (0666 − umask)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, 0o666 & ~umask)
 
 
 class NewFiles:

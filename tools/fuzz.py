@@ -315,7 +315,7 @@ REDUCED_SIZE = 32
 
 def reduced_textures(source: Path, target: Path) -> None:
     """Copy ``source``'s files to ``target``, PNGs cut down to at most :data:`REDUCED_SIZE` pixels a side."""
-    from .png import encode_png, read_png
+    from burnish.png import encode_png, read_png
 
     target.mkdir(parents=True, exist_ok=True)
     for path in sorted(source.iterdir()):

@@ -75,7 +75,7 @@ def write_png(path: str | Path, rgba: np.ndarray, exposure: float = 0.0,
 
 def write_display_png(path: str | Path, rgb8: np.ndarray) -> None:
     """An already display-referred (H, W, 3) uint8 image (a window screenshot) as PNG, atomically."""
-    from burnish.tools.png import write_png as write
+    from burnish.png import write_png as write
 
     try:
         write(path, np.ascontiguousarray(rgb8, dtype=np.uint8))

@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from burnish.tools.png import read_png, write_atomic, write_png
+from burnish.outputs import write_atomic
+from burnish.png import read_png, write_png
 
 SUFFIXES = {"radiance": ".exr", "variance": ".variance.exr", "coverage": ".coverage.png", "metadata": ".json"}
 

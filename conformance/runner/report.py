@@ -41,7 +41,7 @@ def _upscale(image: np.ndarray, target: int = 256) -> np.ndarray:
 def write_report(folder: Path, cases, comparisons, images) -> Path:
     """Write the report; ``images`` maps case id → (reference, candidate) radiance."""
     from burnish.conformance.reference.output import tone_map
-    from burnish.tools.png import write_png
+    from burnish.png import write_png
 
     folder = Path(folder)
     (folder / "images").mkdir(parents=True, exist_ok=True)

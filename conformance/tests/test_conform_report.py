@@ -139,7 +139,7 @@ def test_report_screenshot_in_chromium_shows_the_images(report, tmp_path):
     shot = tmp_path / "report.png"
     _chromium(tmp_path, f"--screenshot={shot}", f"--window-size={WINDOW[0]},{WINDOW[1]}", "--hide-scrollbars",
               (folder / "index.html").as_uri())
-    import OpenImageIO as oiio  # burnish.tools.png.read_png takes ~20 s on a 1280 x 2000 screenshot
+    import OpenImageIO as oiio
 
     pixels = oiio.ImageBuf(str(shot)).get_pixels(oiio.UINT8)[..., :3].astype(np.int64)
     assert pixels.shape[:2] == (WINDOW[1], WINDOW[0])

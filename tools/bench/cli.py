@@ -55,7 +55,7 @@ def _add_scratches(sub) -> None:
 def _run_scratches(args: argparse.Namespace) -> int:
     from burnish.errors import UsageError
 
-    from burnish.tools import png
+    from burnish import png
     from burnish.tools.scratches import generator as scratches
 
     if args.repeat < 1:

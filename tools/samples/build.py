@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from burnish.errors import UsageError
-from burnish.tools.png import write_atomic
+from burnish.outputs import write_atomic
 
 from . import compare, environments, readme, scene_kit, textures, usd_twins
 from .scenes import invalid as scenes_invalid

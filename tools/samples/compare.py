@@ -16,7 +16,8 @@ What each kind of file is compared as
 - ``.exr``: size, channels and stored type exactly; pixels within :data:`ULPS_STORED` units in
   the last place of the stored type (half for the environments).
 - ``.gltf`` / ``.json``: the parsed JSON, structure, strings, booleans and integers exactly,
-  floats within :data:`RTOL_FLOAT64` (relative) or :data:`ATOL` (absolute).
+  floats within :data:`RTOL_FLOAT64` (relative) or :data:`ATOL` (absolute); PNG data URIs by
+  their decoded pixels.
 - ``.bin`` (and a ``.glb``'s BIN chunk): read through the glTF's accessors; FLOAT components
   within :data:`ULPS_STORED` float32 ulps (or :data:`ATOL`), every other byte exactly; embedded
   PNG images by their decoded pixels.
@@ -28,7 +29,9 @@ What each kind of file is compared as
 
 from __future__ import annotations
 
+import base64
 import json
+import math
 import re
 import struct
 from pathlib import Path
@@ -48,6 +51,8 @@ ATOL = 1e-12
 #: value that moved by a few ulps rounds to the same float32/half or to its neighbour (1 ulp);
 #: 4 leaves room for values computed in float32 from such inputs.
 ULPS_STORED = 4
+#: The prefix of a PNG embedded in glTF JSON (the invalid samples carry their maps this way).
+PNG_DATA_URI = "data:image/png;base64,"
 
 
 def difference(current: Path, fresh: Path, *, current_root: Path, fresh_root: Path) -> str | None:
@@ -113,7 +118,7 @@ def _stored_close(a: np.ndarray, b: np.ndarray) -> tuple[bool, str]:
 
 
 def _png_difference(old: bytes, new: bytes) -> str | None:
-    from burnish.tools.png import decode_png
+    from burnish.png import decode_png
 
     a, b = decode_png(old), decode_png(new)
     if a.shape != b.shape or a.dtype != b.dtype:
@@ -149,7 +154,7 @@ def _json_difference(a, b, pointer: str) -> str | None:
         where, x, y = stack.pop()
         numbers = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (x, y))
         if numbers and (isinstance(x, float) or isinstance(y, float)):
-            if not _close64(float(x), float(y)):
+            if not (_close64(float(x), float(y)) or (math.isnan(x) and math.isnan(y))):   # an invalid sample's NaN
                 return f"{where or '/'}: {x!r} vs {y!r} (beyond {RTOL_FLOAT64:g} relative)"
         elif type(x) is not type(y):
             return f"{where or '/'}: {type(x).__name__} vs {type(y).__name__}"
@@ -161,6 +166,10 @@ def _json_difference(a, b, pointer: str) -> str | None:
             if len(x) != len(y):
                 return f"{where or '/'}: {len(x)} items vs {len(y)}"
             stack.extend((f"{where}/{i}", u, v) for i, (u, v) in reversed(list(enumerate(zip(x, y)))))
+        elif isinstance(x, str) and x != y and x.startswith(PNG_DATA_URI) and y.startswith(PNG_DATA_URI):
+            why = _png_difference(base64.b64decode(x[len(PNG_DATA_URI):]), base64.b64decode(y[len(PNG_DATA_URI):]))
+            if why:
+                return f"{where or '/'}: embedded PNG: {why}"
         elif x != y:
             return f"{where or '/'}: {json.dumps(x)[:60]} vs {json.dumps(y)[:60]}"
     return None

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from burnish import __version__
-from burnish.tools import png
+from burnish import __version__, png
+from burnish.outputs import write_atomic
 from burnish.tools.scratches import generator as scratches
 from burnish.tools.scratches.files import NORMAL_ENCODING, pixels_sha256
 from burnish.tools.scratches.generator import PitLayer, ScratchParams
@@ -172,5 +172,5 @@ def write(spec: TextureSpec, folder: Path) -> list[Path]:
     image.parent.mkdir(parents=True, exist_ok=True)
     png.write_png(image, pixels, compress_level=9)
     side = image.with_suffix(".json")
-    png.write_atomic(side, (json.dumps(spec.sidecar(pixels), indent=2, sort_keys=True) + "\n").encode())
+    write_atomic(side, (json.dumps(spec.sidecar(pixels), indent=2, sort_keys=True) + "\n").encode())
     return [image, side]

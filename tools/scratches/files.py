@@ -15,11 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from burnish import __version__
+from burnish import __version__, png
 from burnish.errors import UsageError
-from burnish.outputs import NewFiles
-
-from burnish.tools import png
+from burnish.outputs import NewFiles, write_atomic
 from burnish.tools.scratches.generator import GENERATOR_VERSION, ScratchMap, ScratchParams
 
 HEIGHT_FORMATS = (".png", ".exr")
@@ -134,7 +132,7 @@ def save(scratch: ScratchMap, params: ScratchParams, normal_path: str | os.PathL
                     "regenerate": _regenerate_command(side, normal_path, height_info),
                 }
                 text = json.dumps(record, indent=2, sort_keys=True) + "\n"
-                png.write_atomic(created.file(side), text.encode())
+                write_atomic(created.file(side), text.encode())
                 written.append(side)
     except OSError as error:
         raise UsageError(f"cannot write '{error.filename or normal_path}': {error.strerror}") from None

@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 from burnish.tools.material.asset import Asset
-from burnish.tools.png import encode_png
+from burnish.png import encode_png
 from burnish.tools.validate.report import EXTENSION, KHR_MATERIALS_ANISOTROPY
 
 ROOT = Path(__file__).resolve().parents[2]

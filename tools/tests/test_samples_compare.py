@@ -36,6 +36,12 @@ def test_json_floats_within_the_stated_tolerance_pass_and_beyond_fail(tmp_path):
     assert "/nodes/0/mesh" in differs(tmp_path, "x.gltf", json.dumps(base).encode(), json.dumps(integer).encode())
 
 
+
+def test_json_nan_equals_nan_and_not_a_number(tmp_path):
+    """samples/invalid/nan-factor.gltf holds a NaN on purpose: the same NaN is no difference."""
+    assert differs(tmp_path, "n.gltf", b'{"f": NaN, "s": 1}', b'{"f": NaN,  "s": 1}') is None
+    assert "/f" in differs(tmp_path, "n.gltf", b'{"f": NaN}', b'{"f": 0.5}')
+
 def test_usd_twin_orient_last_digit_passes_and_a_changed_value_fails(tmp_path):
     pytest.importorskip("pxr")
     from pxr import Gf, Usd, UsdGeom
@@ -69,7 +75,7 @@ def test_buffer_floats_one_ulp_apart_pass_and_other_bytes_are_exact(tmp_path):
 
 
 def test_png_compares_decoded_pixels_exactly(tmp_path):
-    from burnish.tools.png import encode_png
+    from burnish.png import encode_png
 
     pixels = (np.arange(48, dtype=np.uint16).reshape(4, 4, 3) * 1000)
     assert differs(tmp_path, "s.png", encode_png(pixels, compress_level=1), encode_png(pixels, compress_level=9)) is None
@@ -77,6 +83,25 @@ def test_png_compares_decoded_pixels_exactly(tmp_path):
     changed[2, 1, 0] += 1
     assert "1 pixels" in differs(tmp_path, "s.png", encode_png(pixels), encode_png(changed))
 
+
+
+def test_png_data_uri_in_gltf_compares_decoded_pixels(tmp_path):
+    """An invalid sample's embedded map: other PNG bytes of the same pixels pass, one code fails."""
+    import base64
+
+    from burnish.png import encode_png
+
+    def gltf(data: bytes) -> bytes:
+        return json.dumps({"images": [{"uri": compare.PNG_DATA_URI + base64.b64encode(data).decode()}]}).encode()
+
+    pixels = np.tile(np.arange(0, 250, 10, dtype=np.uint8), 12).reshape(20, 5, 3)
+    changed = pixels.copy()
+    changed[1, 4, 2] += 1
+    fast, small = encode_png(pixels, compress_level=0), encode_png(pixels, compress_level=9)
+    assert fast != small
+    assert differs(tmp_path, "i.gltf", gltf(fast), gltf(small)) is None
+    assert "/images/0/uri: embedded PNG: pixels differ (1 pixels)" == \
+        differs(tmp_path, "i.gltf", gltf(encode_png(pixels)), gltf(encode_png(changed)))
 
 def test_exr_half_pixels_one_ulp_apart_pass_and_larger_fail(tmp_path):
     pytest.importorskip("OpenImageIO")

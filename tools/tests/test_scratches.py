@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from burnish import cli
-from burnish.tools import png
+from burnish import png
 from burnish.tools.scratches import files as scratch_io, generator as scratches, raster as scratch_raster
 
 # One 16-bit code step in decoded units; |n| of a decoded texel is 1 within about √3 of them.
@@ -405,11 +405,26 @@ def test_unwritable_output_exits_2_before_any_work(tmp_path, capsys, target, mes
 
 
 def test_write_failure_exits_2_and_leaves_no_partial_file(tmp_path, capsys, monkeypatch):
-    def disk_full(file, *args):
-        file.write(png.SIGNATURE)
-        raise OSError(28, "No space left on device")
+    import OpenImageIO as oiio
 
-    monkeypatch.setattr(png, "_write_stream", disk_full)
+    class DiskFull:
+        """OpenImageIO's PNG output as on a full disk: the file is begun, the pixels fail."""
+
+        def open(self, name, spec):
+            with open(name, "wb") as file:
+                file.write(png.PNG_SIGNATURE)
+            return True
+
+        def write_image(self, pixels):
+            return False
+
+        def geterror(self):
+            return "No space left on device"
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(oiio.ImageOutput, "create", staticmethod(lambda *args: DiskFull()))
     assert cli.main(["scratches", "--size", "32", "-o", str(tmp_path / "s.png")]) == 2
     assert "No space left on device" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []

@@ -21,7 +21,7 @@ import pytest
 
 from burnish import cli
 from burnish.tools.material.asset import Asset
-from burnish.tools.png import encode_png
+from burnish.png import encode_png
 from burnish.tools.validate.report import KHR_MATERIALS_ANISOTROPY
 
 pytest.importorskip("pxr")

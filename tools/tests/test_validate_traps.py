@@ -16,7 +16,7 @@ import pytest
 
 from burnish.scene.errors import SceneError
 from burnish.tools.material.asset import Asset
-from burnish.tools.png import encode_png, read_png
+from burnish.png import encode_png, read_png
 from burnish.tools.validate.check import validate_path
 from burnish.tools.validate.report import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM
 from burnish.tools.validate.traps import normal_map_statistics

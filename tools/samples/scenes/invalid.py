@@ -23,7 +23,7 @@ NAN_MARK = "__burnish_nan__"          # a placeholder string replaced by a bare 
 
 
 def _png_data_uri(name: str) -> str:
-    from burnish.tools.png import encode_png
+    from burnish.png import encode_png
 
     return "data:image/png;base64," + base64.b64encode(encode_png(TEXTURES[name].pixels(), compress_level=9)).decode()
 
