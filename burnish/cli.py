@@ -9,6 +9,7 @@ stays fast and works without optional packages.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
 import sys
@@ -69,11 +70,15 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
+        # --allow-dir holds for this command only, so that in-process callers (tests) do not
+        # pass one command's folders on to the next.
+        allow = contextlib.nullcontext()
         if args.allow_dir:
-            from burnish.scene.confine import set_allowed_folders
+            from burnish.scene.confine import allowed_folders
 
-            set_allowed_folders(args.allow_dir)
-        code = int(args.func(args) or 0)
+            allow = allowed_folders(args.allow_dir)
+        with allow:
+            code = int(args.func(args) or 0)
         sys.stdout.flush()   # a closed pipe shows up here, not at exit
         return code
     except BrokenPipeError:   # `burnish samples list | head`: the reader stopped; so do we, quietly

@@ -56,11 +56,6 @@ def allowed_folders(folders):
         _extra_folders.reset(token)
 
 
-def set_allowed_folders(folders) -> None:
-    """Allow ``folders`` for the rest of the process (the command line's ``--allow-dir``)."""
-    _extra_folders.set(tuple(Path(folder).resolve() for folder in folders))
-
-
 # burnish's own samples (rule 1's exception); absent in an installation without the repository.
 SAMPLES = Path(__file__).resolve().parents[2] / "samples"
 SHIPPED = {SAMPLES / "usd": SAMPLES / "textures"}     # asset folder → the one more folder it may read
