@@ -216,7 +216,7 @@ def usd_to_gltf(source: Path, target: Path) -> list[str]:
         elif kind == "camera":
             if attach and "camera" in host.json:
                 host = node_for(prim)
-            host.json["camera"] = writer.add("cameras", read_camera(prim, reader.warn))
+            host.json["camera"] = writer.add("cameras", read_camera(prim, reader.warn, reader.fail))
         else:
             light = read_light(prim, reader.warn)
             if light is None:

@@ -67,8 +67,8 @@ def write_camera(stage, path, camera: dict) -> None:
     _keep(usd.GetPrim(), camera)
 
 
-def read_camera(prim, warn) -> dict:
-    """The glTF camera object of a UsdGeom.Camera prim."""
+def read_camera(prim, warn, fail) -> dict:
+    """The glTF camera object of a UsdGeom.Camera prim; ``fail(message)`` for a lens that has none."""
     from pxr import UsdGeom
 
     usd = UsdGeom.Camera(prim)
@@ -93,6 +93,10 @@ def read_camera(prim, warn) -> dict:
         return {"type": "orthographic", "orthographic": body}
     if usd.GetHorizontalApertureOffsetAttr().Get() or usd.GetVerticalApertureOffsetAttr().Get():
         warn(f"<{prim.GetPath()}>: aperture offsets (a shifted lens) have no glTF equivalent and are ignored")
+    for name, value in (("focalLength", focal), ("horizontalAperture", horizontal), ("verticalAperture", vertical)):
+        if not value > 0:   # the field of view and aspect divide by them
+            fail(f"<{prim.GetPath()}>.{name}: {value:g} is not above 0 (a perspective camera needs a lens "
+                 "and a film; the field of view is 2·atan(verticalAperture / (2·focalLength)))")
     yfov, aspect = perspective_from_usd(focal, horizontal, vertical)
     body = {"yfov": yfov, "aspectRatio": aspect, "znear": shortest_float32(near)}
     if far < INFINITE_FAR:
@@ -194,6 +198,8 @@ def read_light(prim, warn) -> dict | None:
         if outer > GLTF_MAX_CONE:
             warn(f"<{prim.GetPath()}>: cone angle {cone}° is wider than glTF's 90°; 90° is used")
             outer = GLTF_MAX_CONE
-        result["spot"] = {"innerConeAngle": shortest_float32(inner_cone(outer, softness)),
-                          "outerConeAngle": shortest_float32(outer)}
+        outer, inner = shortest_float32(outer), shortest_float32(inner_cone(outer, softness))
+        if inner >= outer:   # softness 0, a hard edge: glTF needs inner < outer, so the float32 just below
+            inner = float(np.nextafter(np.float32(outer), np.float32(0)))
+        result["spot"] = {"innerConeAngle": inner, "outerConeAngle": outer}
     return result

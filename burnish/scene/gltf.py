@@ -234,11 +234,11 @@ def _place_nodes(doc: Document, scene: Scene, meshes: Meshes) -> None:
                 (problem := limits.frame_problem(world, "camera" if "camera" in node else "light")):
             doc.fail(where, problem)
         if "camera" in node:
-            scene.cameras.append(_camera(doc, node["camera"], pointer_join(where, "camera"), world, name))
+            scene.cameras.append(camera_at(doc, node["camera"], pointer_join(where, "camera"), world, name))
         light = doc.extension(node, KHR_LIGHTS_PUNCTUAL, where)
         if light is not None:
             at = pointer_join(where, "extensions", KHR_LIGHTS_PUNCTUAL)
-            scene.lights.append(_light(doc, doc.integer(light, "light", at, minimum=0),
+            scene.lights.append(light_at(doc, doc.integer(light, "light", at, minimum=0),
                                        pointer_join(at, "light"), world, name))
         if "weights" in node:
             doc.warn_grouped(pointer_join(where, "weights"), "morph target weights are not supported and are ignored")
@@ -301,7 +301,8 @@ def _local_matrix(doc: Document, node: dict, where: str) -> np.ndarray:
 # ------------------------------------------------------------ cameras, lights
 
 
-def _camera(doc: Document, index, pointer: str, world: np.ndarray, node_name: str) -> Camera:
+def camera_at(doc: Document, index, pointer: str, world: np.ndarray, node_name: str) -> Camera:
+    """``cameras[index]`` (the index read at ``pointer``) checked and placed by ``world``; the USD loader runs it too."""
     camera = doc.element("cameras", index, pointer, "camera")
     where = f"/cameras/{index}"
     kind = doc.string(camera, "type", where, allowed=CAMERA_TYPES)
@@ -327,7 +328,8 @@ def _camera(doc: Document, index, pointer: str, world: np.ndarray, node_name: st
     return result
 
 
-def _light(doc: Document, index: int, pointer: str, world: np.ndarray, node_name: str) -> Light:
+def light_at(doc: Document, index: int, pointer: str, world: np.ndarray, node_name: str) -> Light:
+    """KHR_lights_punctual light ``index`` checked and placed by ``world``; the USD loader runs it too."""
     root = f"/extensions/{KHR_LIGHTS_PUNCTUAL}"
     extension = doc.extension(doc.json, KHR_LIGHTS_PUNCTUAL, "") or {}
     lights = doc.list(extension, "lights", root)

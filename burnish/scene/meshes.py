@@ -186,16 +186,28 @@ class Meshes:
         return tangents
 
     def _check_texcoords(self, material: Material, material_index: int | None, sets: int, at: str) -> None:
-        slots = {"baseColorTexture": material.base_color_texture,
-                 "metallicRoughnessTexture": material.metallic_roughness_texture,
-                 "normalTexture": material.normal_texture, "occlusionTexture": material.occlusion_texture,
-                 "emissiveTexture": material.emissive_texture,
-                 "anisotropyTexture": material.anisotropy.texture if material.anisotropy else None,
-                 "scratchTexture": material.scratched.scratch if material.scratched else None}
-        for slot, ref in slots.items():
-            if ref is not None and ref.texcoord >= sets:
-                self.doc.warn(at, f"material {material_index} {slot} reads TEXCOORD_{ref.texcoord}, which the "
-                                  "primitive does not have (the texture cannot be mapped)")
+        if problem := texcoord_problem(material, sets):
+            self.doc.fail(at, f"material {material_index} {problem}")
+
+
+def texcoord_problem(material: Material, sets: int) -> str | None:
+    """Why ``material`` cannot be mapped onto a primitive with ``sets`` TEXCOORD sets, or None.
+
+    A texture that names a set the primitive lacks is refused (glTF-Validator's error
+    MESH_PRIMITIVE_TOO_FEW_TEXCOORDS): the renderers would otherwise disagree on it (the GL
+    viewer reads (0, 0), the reference renderer has no coordinates at all). Both loaders use it.
+    """
+    slots = {"baseColorTexture": material.base_color_texture,
+             "metallicRoughnessTexture": material.metallic_roughness_texture,
+             "normalTexture": material.normal_texture, "occlusionTexture": material.occlusion_texture,
+             "emissiveTexture": material.emissive_texture,
+             "anisotropyTexture": material.anisotropy.texture if material.anisotropy else None,
+             "scratchTexture": material.scratched.scratch if material.scratched else None}
+    for slot, ref in slots.items():
+        if ref is not None and ref.texcoord >= sets:
+            return (f"{slot} reads TEXCOORD_{ref.texcoord}, which the primitive does not have (it has "
+                    f"{sets} set{'s' if sets != 1 else ''}; add the attribute or set the texture's texCoord)")
+    return None
 
 
 def _flat(positions, tangents, texcoords, indices):

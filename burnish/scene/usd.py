@@ -39,7 +39,7 @@ from burnish.tools.usd_conventions import BITANGENT_SIGNS, TANGENTS, st_name, st
 from . import limits
 from .confine import Budget
 from .errors import SceneError
-from .meshes import smooth_normals
+from .meshes import smooth_normals, texcoord_problem
 from .model import Camera, Environment, Instance, Light, Primitive, Scene, Texture
 
 USD_SUFFIXES = (".usda", ".usdc", ".usd", ".usdz")
@@ -428,22 +428,44 @@ class StageReader:
             elif kind == "mesh":
                 for part in parts_of[str(prim.GetPath())]:
                     part.primitive.material = material_index.get(part.material)
+                    if part.primitive.material is not None and (problem := texcoord_problem(
+                            scene.materials[part.primitive.material], len(part.primitive.texcoords))):
+                        self.fail(f"<{prim.GetPath()}>: the material <{part.material}>'s {problem}")
                     scene.instances.append(Instance(primitive=part.primitive, world=world, node=str(prim.GetPath())))
                     self._check_tangents(prim, part, scene)
             elif kind == "camera":
-                scene.cameras.append(camera_from_json(read_camera(prim, self.warn), world, name))
+                scene.cameras.append(self.as_gltf(prim, "camera", read_camera(prim, self.warn, self.fail), world))
             else:
                 light = read_light(prim, self.warn)
-                intensity = light.get("intensity", 1.0) if light is not None else 0.0
-                if not 0.0 <= intensity <= limits.MAX_INTENSITY:   # exposure can make 2^1000 of anything
-                    self.fail(f"<{prim.GetPath()}>: intensity {intensity:.3g} (intensity × 2^exposure, in glTF "
-                              f"units) is outside 0 … {limits.MAX_INTENSITY:.0e}")
                 if light is not None:
-                    scene.lights.append(light_from_json(light, world, name))
+                    scene.lights.append(self.as_gltf(prim, "light", light, world))
         if not scene.instances:
             self.warn("the stage draws no mesh")
         scene.warnings = self.warnings()
         return scene
+
+    def as_gltf(self, prim, kind: str, value: dict, world: np.ndarray):
+        """The glTF camera or KHR light ``value`` that ``prim`` maps to, read by the glTF loader's own code.
+
+        So a USD camera or light is held to exactly the glTF rules (a field of view in (0, π),
+        znear below zfar, intensities 0 … 1e10 after ``exposure``, colours 0 … 1, spot cones
+        ordered), and ``burnish validate`` refuses what either loader refuses.
+        """
+        from .document import Document
+        from .gltf import KHR_LIGHTS_PUNCTUAL, camera_at, light_at
+
+        if kind == "camera":
+            json, inside, read = {"cameras": [value]}, "/cameras/0", camera_at
+        else:
+            json = {"extensions": {KHR_LIGHTS_PUNCTUAL: {"lights": [value]}}}
+            inside, read = f"/extensions/{KHR_LIGHTS_PUNCTUAL}/lights/0", light_at
+        try:
+            return read(Document(json, file=self.file, folder=self.folder), 0, inside, world, prim.GetName())
+        except SceneError as error:
+            pointer = getattr(error, "pointer", "").removeprefix(inside)
+            units = " (intensity × 2^exposure, in glTF units)" if pointer == "/intensity" else ""
+            self.fail(f"<{prim.GetPath()}> as a glTF {kind}: {pointer.lstrip('/') or kind}{units}: "
+                      f"{getattr(error, 'detail', error)}")
 
     def _check_placement(self, prim, kind: str, world: np.ndarray, parts: list[MeshPart]) -> None:
         """The numeric rules of :mod:`burnish.scene.limits` (the glTF loader's too), by prim path."""
@@ -547,25 +569,4 @@ def _materials(reader: StageReader, materials_json: list[dict], table) -> list:
         except SceneError as error:
             text = str(error).replace(f"{reader.file}: /materials/{index}", f"{reader.file}: <{paths[index]}> as glTF")
             raise SceneError(text) from None
-    return result
-
-
-def camera_from_json(camera: dict, world: np.ndarray, name: str) -> Camera:
-    kind = camera["type"]
-    body = camera[kind]
-    if kind == "perspective":
-        return Camera(world=world, type=kind, name=name, yfov=body["yfov"], aspect=body.get("aspectRatio"),
-                      znear=body["znear"], zfar=body.get("zfar"))
-    return Camera(world=world, type=kind, name=name, xmag=body["xmag"], ymag=body["ymag"], znear=body["znear"],
-                  zfar=body["zfar"])
-
-
-def light_from_json(light: dict, world: np.ndarray, name: str) -> Light:
-    result = Light(type=light["type"], world=world, name=light.get("name") or name,
-                   color=tuple(light.get("color", (1.0, 1.0, 1.0))), intensity=light.get("intensity", 1.0),
-                   range=light.get("range"))
-    if result.type == "spot":
-        spot = light.get("spot") or {}
-        result.inner_cone = spot.get("innerConeAngle", 0.0)
-        result.outer_cone = spot.get("outerConeAngle", np.pi / 4)
     return result

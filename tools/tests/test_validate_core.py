@@ -10,6 +10,7 @@ mutated samples.
 
 from __future__ import annotations
 
+import base64
 import copy
 
 import pytest
@@ -54,7 +55,43 @@ CASES = {
                                          textures=[{"source": 0}],
                                          materials=[{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]),
                       "/images/0"),
+    # Spec §4.8's numeric rules (burnish.scene.limits), which the renderers need: each passed
+    # validate once and then raised in a renderer or gave NaN pixels (issue 10).
+    "camera-scale-0": (lambda d: _camera_node(d, scale=[0, 0, 0]), "/nodes/1"),
+    "camera-scale-1e-300": (lambda d: _camera_node(d, scale=[1e-300, 1, 1]), "/nodes/1"),
+    "light-scale-0": (lambda d: _light_node(d, {"type": "directional"}, scale=[0, 1, 1]), "/nodes/1"),
+    "light-intensity-1e38": (lambda d: _light_node(d, {"type": "point", "intensity": 1e38}),
+                             "/extensions/KHR_lights_punctual/lights/0/intensity"),
+    "spot-cones-crossed": (lambda d: _light_node(d, {"type": "spot", "spot": {"innerConeAngle": 0.5,
+                                                                               "outerConeAngle": 0.4}}),
+                           "/extensions/KHR_lights_punctual/lights/0/spot/innerConeAngle"),
+    "translation-1e13": (lambda d: d["nodes"][0].update(translation=[1e13, 0, 0]), "/nodes/0"),
+    # 1e7 on each of two nodes is allowed alone; their product 1e14 is not.
+    "scales-multiply-past-1e12": (lambda d: (d["nodes"][0].update(scale=[1e7] * 3),
+                                             d["nodes"].append({"scale": [1e7] * 3, "children": [0]}),
+                                             d["scenes"][0].update(nodes=[1])), "/nodes/0"),
+    # The reference renderer raised on this one; the GL viewer sampled texel (0, 0).
+    "texcoord-set-missing": (lambda d: _textured(d, texCoord=1), "/meshes/0/primitives/0"),
 }
+
+
+def _camera_node(document: dict, **node) -> None:
+    document["cameras"] = [{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}]
+    document["nodes"].append({"camera": 0, **node})
+    document["scenes"][0]["nodes"].append(len(document["nodes"]) - 1)
+
+
+def _light_node(document: dict, light: dict, **node) -> None:
+    document.update(extensionsUsed=["KHR_lights_punctual"], extensions={"KHR_lights_punctual": {"lights": [light]}})
+    document["nodes"].append({"extensions": {"KHR_lights_punctual": {"light": 0}}, **node})
+    document["scenes"][0]["nodes"].append(len(document["nodes"]) - 1)
+
+
+def _textured(document: dict, **texture_info) -> None:
+    document.update(images=[{"uri": "data:image/png;base64," + base64.b64encode(h.png(2, 2)).decode()}],
+                    textures=[{"source": 0}],
+                    materials=[{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, **texture_info}}}])
+    document["meshes"][0]["primitives"][0]["material"] = 0
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
@@ -76,3 +113,55 @@ def test_validate_passes_the_clean_triangle(tmp_path):
     path = h.write_gltf(tmp_path, h.gltf_triangle(), bin_data=h.triangle_bin())
     assert len(load(path).instances) == 1
     assert [d for d in validate_path(path) if d.severity == ERROR] == []
+
+
+# USD stages the USD loader refuses. Cameras and lights go through the glTF loader's own camera
+# and light code (burnish.scene.usd StageReader.as_gltf), so the rules are the glTF ones.
+_SCALE_ORDER = 'uniform token[] xformOpOrder = ["xformOp:scale"]'
+USD_CASES = {
+    # name: (prim added under /World, words the refusal must contain)
+    "camera-scale-0": ('def Camera "Cam"\n{\n double3 xformOp:scale = (0, 0, 0)\n ' + _SCALE_ORDER + '\n}',
+                       "non-zero scale"),
+    "camera-focal-length-0": ('def Camera "Cam"\n{\n float focalLength = 0\n}', ".focalLength: 0 is not above 0"),
+    "camera-aperture-negative": ('def Camera "Cam"\n{\n float verticalAperture = -3\n}', ".verticalAperture"),
+    "camera-clipping-reversed": ('def Camera "Cam"\n{\n float2 clippingRange = (5, 1)\n}',
+                                 "zfar: 1 is not above znear 5"),
+    "light-intensity-1e38": ('def SphereLight "Light"\n{\n float inputs:intensity = 1e38\n}', "intensity"),
+    "light-scale-0": ('def DistantLight "Light"\n{\n double3 xformOp:scale = (0, 1, 1)\n ' + _SCALE_ORDER + '\n}',
+                      "non-zero scale"),
+    "light-colour-negative": ('def SphereLight "Light"\n{\n color3f inputs:color = (-1, 1, 1)\n}', "color/0"),
+    "spot-cone-negative": ('def SphereLight "Light" (\n prepend apiSchemas = ["ShapingAPI"]\n)\n{\n'
+                           ' float inputs:shaping:cone:angle = -5\n}', "spot/"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(USD_CASES))
+def test_validate_reports_what_the_usd_loader_refuses(tmp_path, name):
+    """A USD camera or light the loader refuses: validate has an error naming the same rule (it passed, or
+    the loader raised ZeroDivisionError, before)."""
+    from burnish.scene.usd import load as load_usd
+    from burnish.tools.usd_validate import validate_stage
+
+    prim, words = USD_CASES[name]
+    (tmp_path / "tex.png").write_bytes(h.png(2, 2))
+    path = tmp_path / "stage.usda"
+    path.write_text(h.usda_stage(extra=prim))
+    with pytest.raises(SceneError) as refusal:
+        load_usd(path)
+    assert words in str(refusal.value)
+    errors = [d for d in validate_stage(path) if d.severity == ERROR]
+    assert errors and words in errors[-1].message, ([d.format() for d in errors], str(refusal.value))
+
+
+def test_validate_passes_a_usd_stage_with_a_camera_and_a_spot_light(tmp_path):
+    """The same stage with a sound camera and spot light: both load and validate finds no error (the checks can pass)."""
+    from burnish.scene.usd import load as load_usd
+    from burnish.tools.usd_validate import validate_stage
+
+    (tmp_path / "tex.png").write_bytes(h.png(2, 2))
+    path = tmp_path / "stage.usda"
+    path.write_text(h.usda_stage(extra='def Camera "Cam"\n{\n}\ndef SphereLight "Light" (\n prepend apiSchemas = '
+                                       '["ShapingAPI"]\n)\n{\n float inputs:shaping:cone:angle = 30\n}'))
+    scene = load_usd(path)
+    assert len(scene.cameras) == 1 and [light.type for light in scene.lights] == ["spot"]
+    assert [d.format() for d in validate_stage(path) if d.severity == ERROR] == []
