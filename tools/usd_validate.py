@@ -53,7 +53,8 @@ def validate_stage(path: str | Path, *, file: str | None = None) -> list[Diagnos
     from burnish.scene.usd_confine import open_confined_stage
 
     try:   # the loader's own rule for layers (burnish.scene.usd_confine): what it refuses, validate refuses
-        stage = open_confined_stage(Path(path), file, Budget())
+        budget = Budget()
+        stage = open_confined_stage(Path(path), file, budget)
     except (ConfinementError, BudgetError) as error:
         return [Diagnostic(ERROR, file, "", str(error))]
     except RuntimeError as error:
@@ -66,7 +67,7 @@ def validate_stage(path: str | Path, *, file: str | None = None) -> list[Diagnos
     if not any(d.severity == ERROR for d in checker.diagnostics):   # the loader's own checks
         from burnish.tools.validate_core import usd_loader_diagnostics
 
-        checker.diagnostics += usd_loader_diagnostics(Path(path), file=file)
+        checker.diagnostics += usd_loader_diagnostics(Path(path), file=file, opened=(stage, budget))
     return checker.diagnostics
 
 

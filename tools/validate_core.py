@@ -45,13 +45,18 @@ def gltf_loader_diagnostics(document, *, file: str, glb_bin: bytes | None = None
     return []
 
 
-def usd_loader_diagnostics(path: Path, *, file: str) -> list[Diagnostic]:
-    """The USD loader's refusal of a stage, as an error (``[]`` if it loads)."""
+def usd_loader_diagnostics(path: Path, *, file: str, opened=None) -> list[Diagnostic]:
+    """The USD loader's refusal of a stage, as an error (``[]`` if it loads).
+
+    ``opened`` is the (stage, budget) the validator opened with the loader's own rule; the
+    loader reads that stage instead of opening it again, and does not run the extension's
+    schema a second time (the validator did, and found no error, or this is not called).
+    """
     from burnish.scene.errors import SceneError
     from burnish.scene.usd import StageReader
 
     try:
-        StageReader(path).scene()
+        StageReader(path, opened=opened, extensions_checked=opened is not None).scene()
     except SceneError as error:
         return [_diagnostic(error, file, str(path))]
     return []

@@ -289,13 +289,17 @@ def _array(values, dtype, width: int | None = None) -> np.ndarray:
 class StageReader:
     """Walks one stage; :meth:`scene` gives the Scene, the USD → glTF converter reuses the parts."""
 
-    def __init__(self, path: str | os.PathLike):
+    def __init__(self, path: str | os.PathLike, *, opened=None, extensions_checked: bool = False):
+        """``opened``: (stage, budget) that ``burnish validate`` already opened under the same rule;
+        ``extensions_checked``: the extension nodes already passed the schema (validate ran it),
+        so that validating a stage opens it and schema-checks each material once."""
         from pxr import Usd, UsdGeom
 
         self.file = str(path)
         self.folder = Path(path).resolve().parent
-        self.budget = Budget()
-        self.stage = open_stage(path, self.budget)
+        self.budget = Budget() if opened is None else opened[1]
+        self.stage = open_stage(path, self.budget) if opened is None else opened[0]
+        self.extensions_checked = extensions_checked
         self.time = Usd.TimeCode.EarliestTime()
         self.cache = UsdGeom.XformCache(self.time)
         self.correction = root_correction(self.stage)
@@ -559,7 +563,7 @@ def _materials(reader: StageReader, materials_json: list[dict], table) -> list:
     result = []
     for index, material in enumerate(materials_json):
         extension = (material.get("extensions") or {}).get("EXT_materials_scratched_anisotropy")
-        if extension is not None:
+        if extension is not None and not reader.extensions_checked:
             errors = [d for d in validate_extension_object(extension, file=reader.file) if d.severity == "error"]
             if errors:
                 reader.fail(f"<{paths[index]}>: the {errors[0].pointer or 'extension'} value: {errors[0].message} "

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import base64
 import copy
+from pathlib import Path
 
 import pytest
 
@@ -165,3 +166,25 @@ def test_validate_passes_a_usd_stage_with_a_camera_and_a_spot_light(tmp_path):
     scene = load_usd(path)
     assert len(scene.cameras) == 1 and [light.type for light in scene.lights] == ["spot"]
     assert [d.format() for d in validate_stage(path) if d.severity == ERROR] == []
+
+
+def test_usd_validate_opens_the_stage_and_checks_each_extension_node_once(monkeypatch):
+    """samples/usd/fig12 (three materials with the extension's node): `burnish validate` runs the schema on it
+    once and opens the stage once, though the loader runs too (before: twice each, issue 10)."""
+    from burnish.scene import usd as usd_loader
+    from burnish.scene import usd_confine
+    from burnish.tools import usd_validate, validate
+
+    schema_runs, opens = [], []
+    check, open_confined = validate.validate_extension_object, usd_confine.open_confined_stage
+    for module in (usd_validate, validate):   # the validator's name and the one the loader imports
+        monkeypatch.setattr(module, "validate_extension_object",
+                            lambda *a, **k: schema_runs.append(1) or check(*a, **k))
+    monkeypatch.setattr(usd_confine, "open_confined_stage", lambda *a, **k: opens.append(1) or open_confined(*a, **k))
+    sample = Path(__file__).resolve().parents[2] / "samples" / "usd" / "fig12-scratched-plate-point-light.usdc"
+    reader = usd_loader.StageReader(sample)
+    nodes = [material for material in reader.material_prims() if usd_validate.node_of(material) is not None]
+    opens.clear()
+    assert [d.format() for d in usd_validate.validate_stage(sample) if d.severity == ERROR] == []
+    assert len(nodes) == 3 and len(schema_runs) == len(nodes), (len(nodes), len(schema_runs))
+    assert len(opens) == 1
