@@ -20,6 +20,8 @@ vector, carried into (T, B) by the transform's rotation and scale signs, clamped
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from burnish.conformance.model.lookup import WRAP_MODES, bilinear, wrap_index  # noqa: F401 (re-exported)
@@ -43,34 +45,63 @@ def srgb_to_linear(c):
     return np.where(c <= SRGB_KNEE, c / SRGB_SLOPE, ((c + SRGB_OFFSET) / (1.0 + SRGB_OFFSET)) ** SRGB_GAMMA)
 
 
+def _decode_rgb(colour, bits: int, decode: str):
+    """Decoded RGB of stored codes (..., 3): c / (2^b − 1), sRGB → linear of that, or eq. (18)."""
+    if decode == "normal":
+        return decode_texel(colour, bits)
+    rgb = colour / float((1 << bits) - 1)
+    return srgb_to_linear(rgb) if decode == "srgb" else rgb
+
+
+@functools.lru_cache(maxsize=None)
+def _tables(decode: str, bits: int) -> tuple[np.ndarray, np.ndarray]:
+    """(RGB, alpha) decoded value of every code 0 … 2^b − 1, float64 (512 KiB each for 16 bits)."""
+    codes = np.arange(1 << bits)
+    return (np.ascontiguousarray(_decode_rgb(np.repeat(codes[:, None], 3, axis=1), bits, decode)[:, 0]),
+            codes / float((1 << bits) - 1))
+
+
+class DecodedTexels:
+    """The decoded texels of a stored image, decoded where they are read: ``texels[j, i]`` is (..., 4) float64 RGBA.
+
+    The texels stay the image's own integer codes (the scene's array, shared by every
+    material and slot that reads the image: no copy), and a read maps each code through a
+    table of its decoded float64 value. That is exactly the float64 decode of every texel,
+    done before filtering as the spec requires, without holding a float64 copy of the
+    texture per slot (8 bytes × 4 channels per texel: 100 materials once took 940 MB, a
+    16384² texture 8 GiB). Nothing is kept in float32: the decoded values are float64 table
+    entries and the filtering (:func:`~burnish.conformance.model.lookup.bilinear`) runs in
+    float64, so the results are those of decoding the whole image in float64.
+
+    image : (H, W, C) uint8 or uint16, C in 1…4 (grey, grey + alpha, RGB, RGBA; grey fills RGB),
+        or (H, W). decode : one of :data:`DECODES`. Missing alpha is 1.
+    """
+
+    def __init__(self, image, decode: str):
+        if decode not in DECODES:
+            raise ValueError(f"decode {decode!r} is not one of {DECODES}")
+        image = np.asarray(image)
+        self.codes = image[..., None] if image.ndim == 2 else image
+        self.shape = self.codes.shape[:2] + (4,)
+        self.rgb, self.alpha = _tables(decode, 16 if self.codes.dtype == np.uint16 else 8)
+
+    def __getitem__(self, index) -> np.ndarray:
+        codes = self.codes[index]
+        channels = codes.shape[-1]
+        colour = codes[..., :3] if channels >= 3 else np.repeat(codes[..., :1], 3, axis=-1)
+        alpha = self.alpha[codes[..., channels - 1:]] if channels in (2, 4) else np.ones(codes.shape[:-1] + (1,))
+        return np.concatenate((self.rgb[colour], alpha), axis=-1)
+
+
 def texel_values(image, decode):
-    """Decoded texels of a stored image, (H, W, 4) float64 RGBA.
+    """Decoded texels of a stored image, (H, W, 4) float64 RGBA (all of :class:`DecodedTexels` at once).
 
     image : (H, W, C) uint8 or uint16, C in 1…4 (grey, grey + alpha, RGB, RGBA; grey fills RGB).
     decode : "srgb" (RGB through :func:`srgb_to_linear`), "linear" (c / (2^b − 1)) or "normal"
         (spec eq. (18), n = 2c / (2^b − 1) − 1 on RGB; alpha c / (2^b − 1)).
     Missing alpha is 1.
     """
-    if decode not in DECODES:
-        raise ValueError(f"decode {decode!r} is not one of {DECODES}")
-    image = np.asarray(image)
-    if image.ndim == 2:
-        image = image[..., None]
-    bits = 16 if image.dtype == np.uint16 else 8
-    top = float((1 << bits) - 1)
-    channels = image.shape[2]
-    colour = image[..., :3] if channels >= 3 else np.repeat(image[..., :1], 3, axis=2)
-    if decode == "normal":
-        rgb = decode_texel(colour, bits)
-    else:
-        rgb = colour / top
-        if decode == "srgb":
-            rgb = srgb_to_linear(rgb)
-    if channels in (2, 4):
-        alpha = image[..., channels - 1:channels] / top
-    else:
-        alpha = np.ones(image.shape[:2] + (1,))
-    return np.concatenate((rgb, alpha), axis=2).astype(np.float64)
+    return DecodedTexels(image, decode)[:, :]
 
 
 def transform_uv(uv, transform):
@@ -96,7 +127,7 @@ class SlotSampler:
     def __init__(self, ref: TextureRef, decode: str):
         self.ref = ref
         self.decode = decode
-        self.values = texel_values(ref.texture.image, decode)
+        self.values = DecodedTexels(ref.texture.image, decode)   # shared codes, decoded when read
         self.wrap = (ref.texture.wrap_s, ref.texture.wrap_t)
         for mode in self.wrap:
             if mode not in WRAP_MODES:
