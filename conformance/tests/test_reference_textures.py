@@ -217,3 +217,41 @@ def test_normal_texture_scale_and_flat_texel():
     expected = np.array([2 * decoded[0], 2 * decoded[1], decoded[2]])
     np.testing.assert_allclose(normal_texture_at(tilted, [np.zeros((1, 2))])[0], expected / np.linalg.norm(expected),
                                atol=1e-15)
+
+
+@pytest.mark.parametrize("dtype", [np.uint8, np.uint16])
+@pytest.mark.parametrize("decode", ["srgb", "linear", "normal"])
+def test_texels_decoded_when_read_equal_the_whole_image_decoded_in_float64(decode, dtype):
+    """Every code of an 8- and a 16-bit RGBA image, read through the code table at random footprints, equals the
+    direct float64 decode of the same codes (spec eq. (18), the sRGB curve, c / (2^b − 1)) to the last bit."""
+    from burnish.conformance.model.texels import decode_texel
+    from burnish.conformance.reference.textures import DecodedTexels
+
+    rng = np.random.default_rng(7)
+    top = np.iinfo(dtype).max
+    image = rng.integers(0, top + 1, (9, 7, 4), dtype=dtype)
+    colour = image[..., :3].astype(np.float64)
+    expected_rgb = (decode_texel(image[..., :3], 16 if dtype == np.uint16 else 8) if decode == "normal"
+                    else srgb_to_linear(colour / top) if decode == "srgb" else colour / top)
+    j, i = rng.integers(0, 9, (5, 6)), rng.integers(0, 7, (5, 6))
+    read = DecodedTexels(image, decode)[j, i]
+    assert read.dtype == np.float64 and read.shape == (5, 6, 4)
+    np.testing.assert_array_equal(read[..., :3], expected_rgb[j, i])
+    np.testing.assert_array_equal(read[..., 3], image[j, i, 3] / float(top))
+
+
+def test_materials_sharing_a_texture_share_its_texels():
+    """Three materials, each reading one 64² RGBA8 image in three slots: every slot reads the scene's own array
+    (no decoded copy per slot; issue 10 measured 940 MB for 100 materials), and a lookup through them is finite."""
+    from burnish.conformance.reference.materials import PreparedMaterial
+    from burnish.scene.model import Material
+
+    image = np.random.default_rng(3).integers(0, 256, (64, 64, 4), dtype=np.uint8)
+    texture = Texture(image=image)
+    prepared = [PreparedMaterial(Material(base_color_texture=TextureRef(texture),
+                                          metallic_roughness_texture=TextureRef(texture),
+                                          normal_texture=TextureRef(texture))) for _ in range(3)]
+    slots = [slot for material in prepared for slot in (material.base_color, material.metallic_roughness,
+                                                        material.normal)]
+    assert len(slots) == 9 and all(slot.values.codes is image for slot in slots)
+    assert np.isfinite(prepared[0].base_color.sample([np.array([[0.3, 0.7]])])).all()
