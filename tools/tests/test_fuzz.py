@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from burnish.tools import fuzz
+from burnish.tools import fuzz, fuzz_targets
 
 REGRESSIONS = sorted(path.parent for path in (Path(__file__).parent / "fuzz_regressions").glob("*/finding.json"))
 # 60 inputs per target, 300 in all: about 15 s on one core here; enough to reach every stage of
@@ -67,7 +67,7 @@ def test_an_unexpected_exception_is_a_finding(monkeypatch):
                                (SceneError(workspace.token), "finding")):
             def run_target(target, workspace, files, raised=raised):
                 raise raised
-            monkeypatch.setattr(fuzz, "run_target", run_target)
+            monkeypatch.setattr(fuzz_targets, "run_target", run_target)   # where check_one finds it
             assert fuzz.check_one("gltf-load", workspace, {"case.gltf": b"{}"}).status == status
     finally:
         workspace.close()
