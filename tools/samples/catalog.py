@@ -115,9 +115,9 @@ class InvalidSample:
 
 
 def all_samples() -> list[Sample]:
-    from . import scenes_features, scenes_hard, scenes_paper
+    from . import scenes_coverage, scenes_features, scenes_hard, scenes_paper
 
-    return [*scenes_paper.SAMPLES, *scenes_features.SAMPLES, *scenes_hard.SAMPLES]
+    return [*scenes_paper.SAMPLES, *scenes_features.SAMPLES, *scenes_coverage.SAMPLES, *scenes_hard.SAMPLES]
 
 
 def all_invalid() -> list[InvalidSample]:

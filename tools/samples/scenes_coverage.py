@@ -1,0 +1,117 @@
+"""Coverage of the core glTF inputs the renderers read (issue 12 item 8, conformance/README.md "Coverage").
+
+Every other sample is a metal (metallic 1) with a grey or white base colour and no base-colour
+or metallic-roughness texture, reads TEXCOORD_0 only, has core normal maps of scale 1, and no
+light but point lights in front of a plate (the only spot sits behind its plate): a renderer that
+ignored any of those inputs passed them. Here each plate sets one input to a value where ignoring
+it, or reading it wrongly, changes the plate's pixels:
+
+(a) base colour: a factor (0.95, 0.5, 0.25) times a baseColorTexture (the invalid-texels map
+    decoded as sRGB: black cells next to light ones), metallic, so F0 = base colour;
+(b) dielectric: metallic 0, base colour (0.25, 0.5, 0.8): a diffuse lobe under F0 = 0.04;
+(c) partly metallic: metallic 0.5 times the blue channel of a metallicRoughnessTexture
+    (invalid-texels: 0 in the black cells, so those cells are dielectric);
+(d) GGX roughness: distribution ggx, roughnessFactor 0.45 times the green channel of the same
+    metallicRoughnessTexture (rough and smooth cells);
+(e) core normal map scale: normalTexture (scratch-directional) with scale 0.35, deformation none;
+(f) TEXCOORD_1: the scratch map reads texCoord 1, a set of its own (TEXCOORD_0 × 3);
+(g) energyConserving true under a point light (linear deformation at |Δ| = 0.8, where the
+    Jacobian factor is far from 1);
+(h) CLAMP_TO_EDGE: the scratch map tiled 2 × 2 by the mesh's uv with a clamping sampler, so
+    the outer three quarters of the plate repeat the edge texels;
+(i) a spot light in front of the plate, its cone edges (inner 0.22, outer 0.38 rad) on it.
+
+Plates (c)–(h) have a point light in front of their centre; a directional light from the front
+lights every plate, (a) and (b) (diffuse and tinted F0 under a light in front) only by it. The
+camera sees the row head-on from 7 m.
+"""
+
+from __future__ import annotations
+
+import math
+
+
+from . import geometry
+from . import materials as m
+from .catalog import Sample
+from .scene_kit import (PLATE_CAMERA_DISTANCE, PLATE_LIGHT_CD, PLATE_LIGHT_DISTANCE, PLATE_MARGIN, Assets, camera,
+                        directional, plate_positions, point, spot, with_uv_scale)
+
+CLAMP_TO_EDGE = 33071
+AS_LOBE = (80.0, 80.0)           # a round, moderately sharp highlight: its shape shows every input change
+TEXCOORD_1_SCALE = 3.0
+SPOT_CONES = (0.22, 0.38)        # radians: at 0.75 m the edge band spans radii 0.17 … 0.30 m of the 1 m plate
+SPOT_CD = 1.2
+KEY_LUX = 2.0                    # the directional light (the samples' key light is 3 lux)
+# The reference viewer draws at most 8 lights (viewer/renderer.py MAX_LIGHTS), a usual limit of
+# forward renderers: 6 point lights, the spot and the directional light.
+
+
+def _second_uv(mesh, scale: float):
+    """The same mesh with TEXCOORD_1 = TEXCOORD_0 × scale: a set whose coordinates differ from TEXCOORD_0's."""
+    return geometry.Mesh(mesh.positions, mesh.normals, mesh.tangents, [mesh.texcoords[0], mesh.texcoords[0] * scale],
+                         mesh.indices, mesh.name)
+
+
+def core_inputs(gltf, assets: Assets) -> None:
+    checker = assets.texture("invalid-texels")
+    directional_map = assets.texture("scratch-directional")
+    constant = assets.texture("delta-080-000")
+    clamped = assets.texture("scratch-directional", wrap=CLAMP_TO_EDGE)
+    lobe = m.ashikhmin_shirley(*AS_LOBE, deformation="none")
+    flat = geometry.plane(1.0, 1.0, segments=2)
+
+    base_colour = m.scratched("a-base-colour", lobe, base_color=(0.95, 0.5, 0.25, 1.0))
+    base_colour["pbrMetallicRoughness"]["baseColorTexture"] = m.texture_info(checker)
+    dielectric = m.scratched("b-dielectric", lobe, base_color=(0.25, 0.5, 0.8, 1.0), metallic=0.0)
+    partly = m.scratched("c-partly-metallic", lobe, base_color=(0.9, 0.75, 0.5, 1.0), metallic=0.5)
+    partly["pbrMetallicRoughness"]["metallicRoughnessTexture"] = m.texture_info(checker)
+    ggx = m.scratched("d-ggx-roughness", m.ggx(deformation="none"), roughness=0.45)
+    ggx["pbrMetallicRoughness"]["metallicRoughnessTexture"] = m.texture_info(checker)
+    normal_scale = m.scratched("e-normal-scale", m.ashikhmin_shirley(500.0, 40.0, deformation="none"),
+                               normal_texture=m.texture_info(directional_map, scale=0.35))
+    texcoord_1 = m.scratched("f-texcoord-1", m.ashikhmin_shirley(500.0, 40.0, deformation="smooth")
+                             | m.scratch(directional_map, tex_coord=1))
+    energy = m.scratched("g-energy-conserving", m.ashikhmin_shirley(50.0, 400.0, deformation="linear",
+                                                                      energyConserving=True) | m.scratch(constant))
+    clamp = m.scratched("h-clamp-to-edge", m.ashikhmin_shirley(500.0, 40.0, deformation="smooth")
+                        | m.scratch(clamped))
+    spot_lit = m.scratched("i-spot-cone", lobe)
+    plates = [(base_colour, flat, None), (dielectric, flat, None), (partly, flat, "point"),
+              (ggx, flat, "point"), (normal_scale, with_uv_scale(flat, (2.0, 2.0)), "point"),
+              (texcoord_1, _second_uv(flat, TEXCOORD_1_SCALE), "point"), (energy, flat, "point"),
+              (clamp, geometry.plane(1.0, 1.0, uv_scale=(2.0, 2.0), segments=2), "point"),
+              (spot_lit, flat, "spot")]
+    xs = plate_positions(len(plates))
+    for x, (material, mesh, light) in zip(xs, plates):
+        name = material["name"]
+        index = gltf.mesh(name, [(gltf.geometry(mesh), gltf.material(material))])
+        gltf.node(name=name, mesh=index, translation=(x, 0.0, 0.0))
+        if light is None:
+            continue
+        if light == "point":
+            point(gltf, (x, 0.0, PLATE_LIGHT_DISTANCE), candela=PLATE_LIGHT_CD, name=f"light-{name}")
+        else:
+            spot(gltf, (x, 0.0, PLATE_LIGHT_DISTANCE), (x, 0.0, 0.0), candela=SPOT_CD, cones=SPOT_CONES,
+                 name=f"light-{name}")
+    directional(gltf, (-0.2, 0.15, 1.0), lux=KEY_LUX)
+    half_width = 0.5 * (xs[-1] - xs[0] + 1.0) + PLATE_MARGIN
+    tan_half = max(half_width / assets.aspect, 0.5 + PLATE_MARGIN) / PLATE_CAMERA_DISTANCE
+    camera(gltf, (0.0, 0.0, PLATE_CAMERA_DISTANCE), (0.0, 0.0, 0.0), yfov=2.0 * math.atan(tan_half),
+           aspect=assets.aspect)
+
+
+SAMPLES = [
+    Sample("core-inputs", "features",
+           "one plate per core input: base colour, dielectric, partly metallic, GGX roughness, normal scale, "
+           "TEXCOORD_1, energy flag, CLAMP_TO_EDGE, a spot cone",
+           "Nine plates, each setting one input a wrong renderer would get wrong (module docstring of "
+           "tools/samples/scenes_coverage.py): base colour factor × texture, metallic 0, metallic 0.5 × texture, "
+           "GGX roughness factor × texture, normalTexture.scale 0.35, a scratch map on a distinct TEXCOORD_1, "
+           "energyConserving under a point light, a CLAMP_TO_EDGE sampler, a spot whose cone edges lie on "
+           "its plate; point lights in front, a directional light for all.",
+           ("baseColorFactor", "baseColorTexture", "metallicFactor 0", "metallicFactor 0.5",
+            "metallicRoughnessTexture", "roughnessFactor", "normalTexture.scale", "TEXCOORD_1",
+            "energyConserving", "CLAMP_TO_EDGE", "spot light", "directional light"),
+           core_inputs, textures=("invalid-texels", "scratch-directional", "delta-080-000"), size=(512, 68)),
+]
