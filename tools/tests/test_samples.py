@@ -199,7 +199,9 @@ def test_every_extension_material_has_the_core_fallback_of_eq_29():
             if extension is None:
                 continue
             core = material["pbrMetallicRoughness"]
-            assert core["metallicFactor"] == 1, (sample.name, material["name"])
+            # The extension and its fallback share metallic (spec eq. (16), (40)), so any value is a valid
+            # fallback; core-inputs has 0 and 0.5 on purpose (issue 12 item 8), the other samples 1.
+            assert 0 <= core.get("metallicFactor", 1.0) <= 1, (sample.name, material["name"])
             distribution = extension.get("distribution", "ashikhmin-shirley")
             if distribution == "ashikhmin-shirley":
                 ex, ey = extension.get("exponents", [100, 100])
