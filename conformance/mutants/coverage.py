@@ -14,6 +14,8 @@ case is claimed for them (``environment=False`` keeps them out of that test, whi
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from burnish.scene.model import CLAMP_TO_EDGE, REPEAT
@@ -118,6 +120,22 @@ def _flip_khr_rotation(material):
         material.anisotropy.rotation = -material.anisotropy.rotation
 
 
+def _srgb_encode(linear):
+    """IEC 61966-2-1's encoding (the inverse of the decode every renderer applies to base colour)."""
+    return np.where(linear <= 0.0031308, 12.92 * linear, 1.055 * np.power(linear, 1.0 / 2.4) - 0.055)
+
+
+def _base_colour_as_linear(material):
+    """Codes whose sRGB decode is the stored value read as linear: the bug of skipping the sRGB decode."""
+    ref = material.base_color_texture
+    if ref is not None:
+        image = ref.texture.image
+        top = float(np.iinfo(image.dtype).max)
+        encoded = image.astype(np.float64) / top
+        encoded[..., :3] = _srgb_encode(encoded[..., :3])
+        ref.texture = dataclasses.replace(ref.texture, image=np.rint(encoded * top).astype(image.dtype))
+
+
 def _coverage(name, description, hook):
     return Mutant(name, description, scene_hook=hook, environment=False)
 
@@ -126,6 +144,8 @@ COVERAGE_MUTANTS = (
     _coverage("ignored-base-colour-factor", "baseColorFactor taken as white",
               _each_material(_base_colour_white)),
     _coverage("ignored-base-colour-texture", "baseColorTexture not sampled", _each_material(_set("base_color_texture", None))),
+    _coverage("linear-base-colour-texture", "baseColorTexture read as linear data (its sRGB decode skipped)",
+              _each_material(_base_colour_as_linear)),
     _coverage("ignored-metallic-factor", "metallicFactor taken as 1 (every material a metal)",
               _each_material(_set("metallic", 1.0))),
     _coverage("ignored-roughness-factor", "roughnessFactor taken as 1 (GGX's α = 1)",
