@@ -22,7 +22,7 @@ SCHEMA = ROOT / "schema" / "material.EXT_materials_scratched_anisotropy.schema.j
 NOT_RENDERED = {"extensions", "extras"}
 #: The core inputs issue 12 item 8 lists (row names start with these).
 CORE_INPUTS = ("`baseColorFactor`", "`baseColorTexture`", "`metallicFactor` 0 (dielectric)",
-               "`metallicFactor` 0.5 (partly metallic)", "`roughnessFactor`", "`metallicRoughnessTexture`",
+               "`metallicFactor` 0.5 (partly metallic)", "Fresnel on a dielectric", "`roughnessFactor`", "`metallicRoughnessTexture`",
                "`normalTexture.scale`", "`TEXCOORD_1`", "`energyConserving`", "directional light", "point light",
                "spot light", "wrap mode REPEAT", "wrap mode MIRRORED_REPEAT", "wrap mode CLAMP_TO_EDGE")
 

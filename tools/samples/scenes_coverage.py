@@ -101,6 +101,28 @@ def core_inputs(gltf, assets: Assets) -> None:
            aspect=assets.aspect)
 
 
+GRAZING = math.radians(75.0)     # the view's angle from the plate's normal: Schlick's (1 − VoH)⁵ = 0.22 there
+GRAZING_EYE_DISTANCE = 4.0
+GRAZING_LIGHT_DISTANCE = 1.2
+
+
+def dielectric_grazing(gltf, assets: Assets) -> None:
+    """A dark dielectric plate seen 75° from its normal, a point light at the mirror direction.
+
+    At the mirror configuration h = n, so VoH = cos 75° and Schlick's F = 0.04 + 0.96 · 0.74⁵ ≈ 0.25:
+    a renderer without the Fresnel term (F = F0 = 0.04) draws the highlight 6 × too dark. The base
+    colour is dark (0.05) so that the diffuse lobe does not hide it.
+    """
+    material = m.scratched("dark-dielectric", m.ashikhmin_shirley(*AS_LOBE, deformation="none"),
+                           base_color=(0.05, 0.05, 0.05, 1.0), metallic=0.0)
+    index = gltf.mesh("plate", [(gltf.geometry(geometry.plane(1.0, 1.0, segments=2)), gltf.material(material))])
+    gltf.node(name="plate", mesh=index)
+    view = (0.0, math.sin(GRAZING), math.cos(GRAZING))
+    point(gltf, (0.0, -GRAZING_LIGHT_DISTANCE * view[1], GRAZING_LIGHT_DISTANCE * view[2]), candela=PLATE_LIGHT_CD,
+          name="light")
+    camera(gltf, tuple(GRAZING_EYE_DISTANCE * c for c in view), (0.0, 0.0, 0.0), yfov=0.2, aspect=assets.aspect)
+
+
 SAMPLES = [
     Sample("core-inputs", "features",
            "one plate per core input: base colour, dielectric, partly metallic, GGX roughness, normal scale, "
@@ -114,4 +136,9 @@ SAMPLES = [
             "metallicRoughnessTexture", "roughnessFactor", "normalTexture.scale", "TEXCOORD_1",
             "energyConserving", "CLAMP_TO_EDGE", "spot light", "directional light"),
            core_inputs, textures=("invalid-texels", "scratch-directional", "delta-080-000"), size=(512, 68)),
+    Sample("dielectric-grazing", "features",
+           "a dark dielectric plate at a grazing view, the point light at its mirror direction",
+           "One plate (metallic 0, base colour 0.05) seen 75° from its normal; the light sits where the "
+           "plate mirrors the camera, so the highlight is Schlick's F at VoH = cos 75°, 0.25 against F0 = 0.04.",
+           ("metallicFactor 0", "Fresnel", "grazing view"), dielectric_grazing, size=(160, 96)),
 ]
