@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from burnish.tools.validate import EXTENSION, pointer_join
+from burnish.tools.validate.report import EXTENSION
+from burnish.tools.validate.values import pointer_join
 
 from . import limits
 from .accessors import Buffers
@@ -194,7 +195,7 @@ def _material(doc: Document, textures: Textures, index: int) -> Material:
 def read_anisotropy(doc: Document, textures: Textures, material: dict, where: str) -> Anisotropy | None:
     """KHR_materials_anisotropy of the material at ``where``; None when absent.
 
-    ``burnish validate`` runs this too (burnish.tools.validate_traps), so that what the
+    ``burnish validate`` runs this too (burnish.tools.validate.traps), so that what the
     renderer refuses is an error there as well.
     """
     anisotropy = doc.extension(material, KHR_MATERIALS_ANISOTROPY, where)

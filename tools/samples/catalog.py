@@ -113,14 +113,3 @@ class InvalidSample:
     loader: str | None = None
     textures: tuple[str, ...] = ()
 
-
-def all_samples() -> list[Sample]:
-    from . import scenes_coverage, scenes_features, scenes_hard, scenes_paper
-
-    return [*scenes_paper.SAMPLES, *scenes_features.SAMPLES, *scenes_coverage.SAMPLES, *scenes_hard.SAMPLES]
-
-
-def all_invalid() -> list[InvalidSample]:
-    from . import scenes_invalid
-
-    return list(scenes_invalid.SAMPLES)

@@ -21,7 +21,8 @@ import pytest
 
 from burnish.scene import gltf, usd
 from burnish.tools.samples import build
-from burnish.tools.samples.catalog import USD_TWINS, all_samples
+from burnish.tools.samples.catalog import USD_TWINS
+from burnish.tools.samples.scenes import all_samples
 from burnish.tools.tests.test_usd_loader import scene_differences
 
 SAMPLES = build.SAMPLES_DIR
@@ -71,7 +72,7 @@ def test_twin_references_the_shared_textures_by_relative_path(sample):
 
 @pytest.mark.parametrize("sample", TWINS, ids=lambda s: s.name)
 def test_twin_passes_burnish_validate(sample):
-    from burnish.tools.usd_validate import validate_stage   # what `burnish validate NAME.usda` runs
+    from burnish.tools.usd.validate import validate_stage   # what `burnish validate NAME.usda` runs
 
     diagnostics = validate_stage(SAMPLES / sample.usd, file=f"samples/{sample.usd}")
     assert [d.format() for d in diagnostics if d.severity == "error"] == []

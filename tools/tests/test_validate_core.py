@@ -18,7 +18,8 @@ import pytest
 
 from burnish.scene.errors import SceneError
 from burnish.scene.gltf import load
-from burnish.tools.validate import ERROR, validate_path
+from burnish.tools.validate.check import validate_path
+from burnish.tools.validate.report import ERROR
 
 from . import hostile_assets as h
 
@@ -141,7 +142,7 @@ def test_validate_reports_what_the_usd_loader_refuses(tmp_path, name):
     """A USD camera or light the loader refuses: validate has an error naming the same rule (it passed, or
     the loader raised ZeroDivisionError, before)."""
     from burnish.scene.usd import load as load_usd
-    from burnish.tools.usd_validate import validate_stage
+    from burnish.tools.usd.validate import validate_stage
 
     prim, words = USD_CASES[name]
     (tmp_path / "tex.png").write_bytes(h.png(2, 2))
@@ -157,7 +158,7 @@ def test_validate_reports_what_the_usd_loader_refuses(tmp_path, name):
 def test_validate_passes_a_usd_stage_with_a_camera_and_a_spot_light(tmp_path):
     """The same stage with a sound camera and spot light: both load and validate finds no error (the checks can pass)."""
     from burnish.scene.usd import load as load_usd
-    from burnish.tools.usd_validate import validate_stage
+    from burnish.tools.usd.validate import validate_stage
 
     (tmp_path / "tex.png").write_bytes(h.png(2, 2))
     path = tmp_path / "stage.usda"
@@ -173,11 +174,12 @@ def test_usd_validate_opens_the_stage_and_checks_each_extension_node_once(monkey
     once and opens the stage once, though the loader runs too (before: twice each, issue 10)."""
     from burnish.scene import usd as usd_loader
     from burnish.scene import usd_confine
-    from burnish.tools import usd_validate, validate
+    from burnish.tools.usd import validate as usd_validate
+    from burnish.tools.validate import schema
 
     schema_runs, opens = [], []
-    check, open_confined = validate.validate_extension_object, usd_confine.open_confined_stage
-    for module in (usd_validate, validate):   # the validator's name and the one the loader imports
+    check, open_confined = schema.validate_extension_object, usd_confine.open_confined_stage
+    for module in (usd_validate, schema):   # the validator's name and the one the loader imports
         monkeypatch.setattr(module, "validate_extension_object",
                             lambda *a, **k: schema_runs.append(1) or check(*a, **k))
     monkeypatch.setattr(usd_confine, "open_confined_stage", lambda *a, **k: opens.append(1) or open_confined(*a, **k))
