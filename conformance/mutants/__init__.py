@@ -121,13 +121,10 @@ ALL_MUTANTS = MUTANTS + ENVIRONMENT_MUTANTS
 
 
 def by_name(name: str) -> Mutant:
-    """A planted bug of :data:`ALL_MUTANTS` or of the coverage matrix's (:mod:`.coverage`), by name."""
-    from .coverage import COVERAGE_MUTANTS
-
-    for mutant in ALL_MUTANTS + COVERAGE_MUTANTS:
+    for mutant in ALL_MUTANTS:
         if mutant.name == name:
             return mutant
-    raise KeyError(f"no mutant {name!r}; known: {', '.join(m.name for m in ALL_MUTANTS + COVERAGE_MUTANTS)}")
+    raise KeyError(f"no mutant {name!r}; known: {', '.join(m.name for m in ALL_MUTANTS)}")
 
 
 def shader_folder(mutant: Mutant, folder: Path) -> Path:

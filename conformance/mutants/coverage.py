@@ -177,3 +177,13 @@ COVERAGE_MUTANTS = (
               _each_light("point", _as_directional)),
     _coverage("spot-cone-ignored", "spot lights drawn as point lights (no cone)", _each_light("spot", _as_point)),
 )
+
+
+def planted_bug(name: str) -> Mutant:
+    """A planted bug of the coverage matrix: one of :data:`COVERAGE_MUTANTS` or of ``ALL_MUTANTS``, by name."""
+    from . import ALL_MUTANTS
+
+    for mutant in ALL_MUTANTS + COVERAGE_MUTANTS:
+        if mutant.name == name:
+            return mutant
+    raise KeyError(f"no mutant {name!r}; known: {', '.join(m.name for m in ALL_MUTANTS + COVERAGE_MUTANTS)}")

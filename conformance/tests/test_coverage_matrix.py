@@ -55,14 +55,14 @@ def test_matrix_has_a_row_for_every_schema_property_and_core_input():
 
 def test_matrix_names_existing_cases_and_planted_bugs():
     """Each row's case is a case file and its bug a mutant, so no row can point at nothing."""
-    from burnish.conformance.mutants import by_name
+    from burnish.conformance.mutants.coverage import planted_bug
     from burnish.conformance.runner.cases import load_cases
 
     cases = {case.id for case in load_cases(twins=False)}
     for inputs, case, value, bug in ROWS:
         assert case in cases, f"{inputs}: no case {case!r}"
         assert value, f"{inputs}: the row says no value"
-        by_name(bug)   # raises KeyError naming the known bugs
+        planted_bug(bug)   # raises KeyError naming the known bugs
 
 
 PAIRS = sorted({(bug, case) for _, case, _, bug in ROWS})
@@ -71,13 +71,14 @@ PAIRS = sorted({(bug, case) for _, case, _, bug in ROWS})
 @pytest.mark.parametrize("bug,case_id", PAIRS, ids=[f"{bug}@{case}" for bug, case in PAIRS])
 def test_planted_bug_fails_the_case_its_row_names(bug, case_id):
     """The bug of a row, drawn by the viewer, fails the row's case: the case does see that input."""
-    from burnish.conformance.mutants import by_name, candidate_function
+    from burnish.conformance.mutants import candidate_function
+    from burnish.conformance.mutants.coverage import planted_bug
     from burnish.conformance.runner.cases import load_cases
     from burnish.conformance.runner.compare import compare
     from burnish.conformance.runner.references import load_reference
 
     case = next(c for c in load_cases(twins=False) if c.id == case_id)
     ref = load_reference(case)
-    result = compare(case.id, ref.radiance, candidate_function(by_name(bug))(case), ref.coverage, case.tolerance,
+    result = compare(case.id, ref.radiance, candidate_function(planted_bug(bug))(case), ref.coverage, case.tolerance,
                      ref.variance, with_flip=False)
     assert not result.passed, f"{bug} passes {case_id}: the row's input is not proven"
