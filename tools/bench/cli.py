@@ -98,7 +98,7 @@ def _add_viewer(sub) -> None:
 
 
 def _add_fuzz(sub) -> None:
-    from burnish.tools.fuzz_cli import add
+    from burnish.tools.fuzz.cli import add
 
     add(sub)
 
