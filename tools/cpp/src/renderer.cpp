@@ -137,24 +137,21 @@ Point shadingPoint(const scene::Scene& scene, const Geometry& geometry, const Hi
     }
     if (distribution == Distribution::GGX) {
         // eq. (9) and (10): KHR_materials_anisotropy strength, rotation and direction texture
-        double strength = 0.0, theta = 0.0;
+        double strength = 0.0, rotation = 0.0;
+        std::array<double, 3> texel{};
+        const std::array<double, 3>* anisotropyTexel = nullptr;
         if (m.anisotropy) {
             strength = m.anisotropy->strength;
-            double dx = 1.0, dy = 0.0;
+            rotation = m.anisotropy->rotation;
             if (m.anisotropy->texture) {
                 auto c = fetch(scene, m.anisotropy->texture, uvs, Decode::Linear);
-                double rx = 2.0 * c[0] - 1.0, ry = 2.0 * c[1] - 1.0, len = std::sqrt(rx * rx + ry * ry);
-                if (len > 0.0) {
-                    dx = rx / len;
-                    dy = ry / len;
-                }
-                strength *= c[2];
+                texel = {c[0], c[1], c[2]};
+                anisotropyTexel = &texel;
             }
-            theta = m.anisotropy->rotation + std::atan2(dy, dx);
         }
-        Vec2<double> alphas = ggxAlphas(roughness, strength);
-        in.lobe = {Distribution::GGX, alphas.x, alphas.y};
-        in.theta = theta;
+        GgxParameters<double> ggx = khrAnisotropy(roughness, strength, rotation, anisotropyTexel);
+        in.lobe = {Distribution::GGX, ggx.alphaT, ggx.alphaB};
+        in.theta = ggx.theta();
     }
     return pt;
 }

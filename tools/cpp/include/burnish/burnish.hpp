@@ -5,6 +5,7 @@
 #include "common.hpp"
 #include "distributions.hpp"
 #include "frame.hpp"
+#include "lookup.hpp"
 #include "sampling.hpp"
 #include "texels.hpp"
 #include "warp.hpp"
