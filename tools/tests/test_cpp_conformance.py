@@ -2,10 +2,16 @@
 
 What an engine vendor does with the suite (conformance/README.md), with the C++ renderer as the
 engine: ``burnish conform list --json`` → ``burnish-cpp-render MANIFEST DIR`` →
-``burnish conform check DIR --level punctual``. The claim is the punctual level (issue 13's
-minimum): every punctual-only glTF case must pass. A planted bug in the images (radiance scaled
-by 1.1, which no part of the budget allows over whole regions) must make the same check fail, so
-the route test cannot pass vacuously.
+``burnish conform check DIR --level ...``.
+
+- Punctual level: every punctual-only glTF case must pass. A planted bug in the images (radiance
+  scaled by 1.1, which no part of the budget allows over whole regions) must make the same check
+  fail, so the route test cannot pass vacuously.
+- Environment level, a subset (the whole level takes ~6 CPU minutes at the renderer's default
+  samples, too much for CI; tools/cpp/README.md gives the full run): the white furnace, the
+  outdoor map turned by 60° behind a Δ near its clamp, and the studio map with the three
+  distributions under lights. A planted bug in the renderer's input (the manifest's environment
+  rotation negated, a misread of spec §6.4 item 5) must fail the outdoor case.
 
 ``scripts/dev.sh test`` builds the C++ code before pytest runs; when the binary is missing (pytest
 run on its own) the test builds it with CMake, which the setup installs.
@@ -38,6 +44,52 @@ def _ensure_renderer() -> Path:
 def _burnish(*argv: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "burnish", *argv], cwd=ROOT, capture_output=True, text=True,
                           timeout=1200)
+
+
+#: Environment cases the test renders (cheap ones that together use the three maps, rotation,
+#: lights on and off, and the three distributions); ~30 CPU seconds at the default samples.
+ENVIRONMENT_SUBSET = ("energy-furnace-white", "hard-delta-near-clamp-outdoor-env-only", "distributions-matched-studio")
+#: The subset's case whose environment is turned (rotationDegrees 60): negating the rotation must fail it.
+ROTATED = "hard-delta-near-clamp-outdoor-env-only"
+
+
+def _render(renderer, manifest, images, *args):
+    rendered = subprocess.run([str(renderer), str(manifest), str(images), "--threads", "2", *args],
+                              capture_output=True, text=True, timeout=1800)
+    assert rendered.returncode == 0, rendered.stdout + rendered.stderr
+    return rendered
+
+
+def test_cpp_renderer_passes_environment_cases_by_the_written_contract(tmp_path):
+    renderer = _ensure_renderer()
+    listed = _burnish("conform", "list", "--json")
+    assert listed.returncode == 0, listed.stderr
+    document = json.loads(listed.stdout)
+    cases = {case["id"]: case for case in document["cases"]}
+    assert set(ENVIRONMENT_SUBSET) <= set(cases), sorted(cases)
+    assert all(cases[i]["levels"] == ["environment"] for i in ENVIRONMENT_SUBSET)
+    assert cases[ROTATED]["environment"]["rotationDegrees"] != 0.0
+    document["cases"] = [cases[i] for i in ENVIRONMENT_SUBSET]
+    manifest = tmp_path / "manifest.json"
+    manifest.write_text(json.dumps(document))
+
+    images = tmp_path / "cpp"
+    _render(renderer, manifest, images)
+    for case_id in ENVIRONMENT_SUBSET:
+        checked = _burnish("conform", "check", str(images), "--level", "environment", "--no-diagnose", "--no-flip",
+                           "--cases", case_id)
+        assert checked.returncode == 0, checked.stdout + checked.stderr
+
+    # The environment turned the wrong way (R_y(ρ) read as R_y(−ρ)): the same check must fail.
+    wrong_case = dict(cases[ROTATED])
+    wrong_case["environment"] = dict(wrong_case["environment"], rotationDegrees=-wrong_case["environment"]["rotationDegrees"])
+    wrong_manifest = tmp_path / "wrong.json"
+    wrong_manifest.write_text(json.dumps(dict(document, cases=[wrong_case])))
+    wrong = tmp_path / "cpp-wrong"
+    _render(renderer, wrong_manifest, wrong)
+    failed = _burnish("conform", "check", str(wrong), "--level", "environment", "--no-diagnose", "--no-flip",
+                      "--cases", ROTATED)
+    assert failed.returncode == 1, failed.stdout + failed.stderr
 
 
 def test_cpp_renderer_passes_the_punctual_level_by_the_written_contract(tmp_path):

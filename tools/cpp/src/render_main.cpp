@@ -14,6 +14,7 @@
 #include <tinyexr.h>
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -31,11 +32,14 @@ using namespace burnish;
 namespace {
 
 constexpr double kDegreesToRadians = 3.141592653589793 / 180.0;
-// Monte Carlo samples per sub-pixel ray and MIS strategy when the manifest does not say: the
-// reference's budget (its envSamples, 128 in every environment case). The conformance z-test
-// takes the candidate's variance equal to the reference's ("a comparable budget"), and this
-// estimator (the same three MIS strategies, a low-discrepancy sequence) is no noisier per sample.
-constexpr int kDefaultEnvSamples = 128;
+// Monte Carlo samples per sub-pixel ray and MIS strategy unless --env-samples says otherwise:
+// 256, i.e. 1024 per pixel at the cases' N = 2, the largest budget of the stored references (128
+// to 1024 per pixel, each sample one direction per strategy, like this estimator's). The
+// conformance z-test takes the candidate's variance equal to the reference's, so the candidate
+// must not be noisier; this estimator is the same three-strategy MIS on a low-discrepancy
+// sequence, no noisier per sample. Measured on the studio cases against references at 1024 per
+// pixel: 0 to 5 failing pixels per case at 256 (the budget allows 0.5 %, 40 to 60 pixels).
+constexpr int kDefaultEnvSamples = 256;
 
 const char* kUsage =
     "usage: burnish-cpp-render MANIFEST OUTDIR [--cases GLOB] [--level LEVEL] [--threads N] [--env-samples K]\n"
@@ -144,7 +148,8 @@ int main(int argc, char** argv)
     fs::create_directories(outDir);
     std::map<std::string, std::unique_ptr<render::Environment>> environments;
     int failures = 0, rendered = 0;
-    std::printf("%-44s %9s %7s %9s\n", "case", "size", "spp", "seconds");
+    // seconds: wall clock; cpu s: CPU time of every thread (what the case costs on a loaded machine)
+    std::printf("%-44s %9s %7s %7s %9s %9s\n", "case", "size", "rays", "env spp", "seconds", "cpu s");
     for (const json& c : manifest.at("cases")) {
         std::string id = c.at("id").get<std::string>();
         if (fnmatch(glob.c_str(), id.c_str(), 0) != 0) continue;
@@ -163,6 +168,7 @@ int main(int argc, char** argv)
             continue;
         }
         auto start = std::chrono::steady_clock::now();
+        std::clock_t cpuStart = std::clock();
         try {
             std::string technique = c.value("technique", "mdf");
             if (technique != "mdf") throw std::runtime_error("technique '" + technique + "' is not rendered (this renderer implements the spec, technique mdf)");
@@ -200,7 +206,10 @@ int main(int argc, char** argv)
             std::string error;
             if (!writeExr((fs::path(outDir) / file).string(), image, s.width, s.height, error)) throw std::runtime_error("cannot write " + file + ": " + error);
             double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            std::printf("%-44s %4dx%-4d %7d %9.3f\n", id.c_str(), s.width, s.height, s.supersample * s.supersample, seconds);
+            double cpu = double(std::clock() - cpuStart) / CLOCKS_PER_SEC;
+            int rays = s.supersample * s.supersample;
+            int envSpp = s.environment ? rays * s.envSamples : 0;   // per pixel and MIS strategy
+            std::printf("%-44s %4dx%-4d %7d %7d %9.3f %9.3f\n", id.c_str(), s.width, s.height, rays, envSpp, seconds, cpu);
             std::fflush(stdout);
             ++rendered;
         } catch (const std::exception& e) {

@@ -224,10 +224,14 @@ Vec3d environmentEstimate(const Environment& env, const Point& pt, Vec3d v, int 
         for (int strategy = 0; strategy < 3; ++strategy) {
             double u1 = frac(shift[strategy][0] + k * kR2a), u2 = frac(shift[strategy][1] + k * kR2b);
             Vec3d l;
+            double lobeOwn = 0.0;   // the lobe's density at its own sample, from the h it returned (§4.4)
             if (strategy == 0) {
                 HalfVectorSample<double> s = sampleDeformed(u1, u2, in.lobe, in.theta, in.delta, in.deformation);
                 if (!s.valid) continue;   // a lost sample counts with 0 (spec §3.7)
-                l = s.h * (2.0 * dot(v, s.h)) - v;
+                double VoH = dot(v, s.h);
+                if (!(VoH > 0.0)) continue;
+                l = s.h * (2.0 * VoH) - v;
+                lobeOwn = pdfLight(s.pdf, VoH);   // eq. (38)
             } else if (strategy == 1) {
                 if (!envSampling) continue;
                 Vec3d dWorld;
@@ -240,7 +244,9 @@ Vec3d environmentEstimate(const Environment& env, const Point& pt, Vec3d v, int 
                 l = {r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0, 1.0 - u1))};
             }
             if (!(l.z > 0.0)) continue;
-            double pdfs[3] = {lobePdf(l), envPdf(l), cosinePdf(l)};
+            // At the lobe's own sample its density is the sampler's (eq. (37)); elsewhere the
+            // preimage of the inverse warp gives it (§3.7, for the MIS weights).
+            double pdfs[3] = {strategy == 0 ? lobeOwn : lobePdf(l), envPdf(l), cosinePdf(l)};
             double own = pdfs[strategy];
             if (!(own > 0.0) || !std::isfinite(own)) continue;
             double denom = pdfs[0] * pdfs[0] + pdfs[1] * pdfs[1] + pdfs[2] * pdfs[2];
