@@ -13,9 +13,10 @@
 //   float32 unwarp bound), the unwarps within 5e-7 absolute (2e-6 at the clamp |Δ| = 0.99, the
 //   bound §6.3 measured there), and the hard cases of §4.6 exactly (f = 0 where the model's f
 //   is 0). The same bound is applied to f (its F and V terms add float rounding only).
-// Skipped as §6.2 says: the energy factor at the cone point p' = C' (flagged brdf groups and the
-// linear and smooth warps groups), and case 2 of the flagged smooth brdf groups (the rim, where
-// the 1/h_z factor magnifies input rounding beyond any useful bound).
+// Cone-point cases (flag conePoint, §6.2) are compared like every other case, against §3.5's
+// rule (the factor's direction mean within r_cone = 1e-5 of C'). The cases the file marks "skip"
+// (the flagged smooth brdf cases next to the rim, where the 1/h_z factor magnifies input rounding
+// beyond any useful bound) are compared in double and skipped in float only.
 // Format 2's lookup sections (conformance/vectors/README.md): `images` is read first and checked
 // (codes within their bits, sizes consistent); `sampling`, `scratchLookups`, `anisotropyLookups`
 // run burnish/lookup.hpp (the renderer's own texture path) in double against the file, and in
@@ -231,21 +232,16 @@ void runWarps(const json& cases, double rtol)
         Deformation mode = parseMode(c.at("mode").get<std::string>());
         Vec3<double> h = v3(c.at("h"));
         Vec2<double> delta = v2(c.at("delta"));
-        bool cone = c.value("conePoint", false);
         Vec2<double> p = unwarp(h, delta, mode);
         Vec2<double> wantP = v2(c.at("p"));
         g_table["warps.p double"].note(length(p - wantP), rtol, id);
         double factor = energyFactor(h, p, delta, mode);
         double wantFactor = c.at("energyFactor").get<double>();
-        bool skipFactor = cone && mode != Deformation::None;   // §6.2: set by rounding there
+        // Cone points (flag conePoint) are compared like every other case (§6.2): the factor there
+        // is the direction mean of §3.5's rule, and the conditioning inside r_cone is 0.
         auto factorOf = [&](Vec3<double> g) { return energyFactor(g, unwarp(g, delta, mode), delta, mode); };
-        if (skipFactor) {
-            ++g_table["warps.energyFactor double"].skipped;
-            ++g_table["warps.energyFactor float"].skipped;
-        } else {
-            double cond = logGradient(h, factorOf) * kDoubleRounding;
-            g_table["warps.energyFactor double"].note(relErr(factor, wantFactor), rtol + cond, id);
-        }
+        double cond = logGradient(h, factorOf) * kDoubleRounding;
+        g_table["warps.energyFactor double"].note(relErr(factor, wantFactor), rtol + cond, id);
         // float
         Vec3<double> hr = roundF(h);
         Vec2<double> dr = roundF(delta);
@@ -255,7 +251,7 @@ void runWarps(const json& cases, double rtol)
         Vec2<double> pF(unwarp(hf, df, mode));
         double unwarpBound = length(dr) > 0.9 ? kFloatUnwarpAtClamp : kFloatUnwarp;
         g_table["warps.p float"].note(length(pF - pRef), unwarpBound, id);
-        if (!skipFactor) {
+        {
             double ref = energyFactor(hr, pRef, dr, mode);
             double got = energyFactor(hf, unwarp(hf, df, mode), df, mode);
             double cond = logGradient(hr, factorOf) * unwarpBound;
@@ -335,20 +331,11 @@ void runBrdf(const json& cases, double rtol)
         const json& c = cases[i];
         const BrdfCase& b = parsed[i];
         std::string id = "brdf/" + std::to_string(i) + " [" + keys[i] + " #" + std::to_string(indexInGroup[i]) + "]";
-        bool cone = c.value("conePoint", false);
-        bool flagged = b.in.energyConserving && b.in.deformation != Deformation::None;
-        bool skip = (flagged && cone) ||
-                    (b.in.energyConserving && b.in.deformation == Deformation::Smooth && indexInGroup[i] == 2);
+        // "skip" (§6.2): a float32 consumer need not compare it; the float64 value is exact.
+        bool skipFloat = c.contains("skip");
         const char* cat = b.in.lobe.distribution == Distribution::AshikhminShirley ? "brdf.AS"
                         : b.in.lobe.distribution == Distribution::Ward ? "brdf.Ward" : "brdf.GGX";
         std::string catD = std::string(cat) + ".D", catF = std::string(cat) + ".f";
-        if (skip) {
-            for (const char* p : {" double", " float"}) {
-                ++g_table[catD + p].skipped;
-                ++g_table[catF + p].skipped;
-            }
-            continue;
-        }
         double wantD = c.at("D").get<double>();
         Vec3<double> wantF = v3(c.at("f"));
         double peak = lobePeak(b.in.lobe);
@@ -365,6 +352,11 @@ void runBrdf(const json& cases, double rtol)
         Vec3<double> gotF = BRDF_Scratched(b.l, b.v, b.in);
         double ef = std::max({relErr(gotF.x, wantF.x), relErr(gotF.y, wantF.y), relErr(gotF.z, wantF.z)});
         g_table[catF + " double"].note(ef, rtol + gradD * kDoubleRounding, id);
+        if (skipFloat) {
+            ++g_table[catD + " float"].skipped;
+            ++g_table[catF + " float"].skipped;
+            continue;
+        }
         // float, at the rounded inputs
         BrdfCase r = b;
         r.l = roundF(b.l);

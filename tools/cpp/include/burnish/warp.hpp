@@ -120,12 +120,25 @@ inline T jacobianSmooth(Vec3<T> h, Vec2<T> delta)
     return r > T(0) ? T(1) - dot(delta, h.xy()) / (r * T(2) * g) : T(1);
 }
 
-// Energy factor of the linear mode, 1 / J_lin(p) at p = T_lin⁻¹(p'); spec eq. (31).
-// J_lin ≥ 1 − |Δ| ≥ 0.01 after the clamp.
+// Radius about C' = Δ within which the energy factors take their mean over directions; spec §3.5
+// (float32 puts a half vector aimed at C' within ~1e-7 of it, a hundred times inside).
+template <typename T> constexpr T kConeRadius = T(1e-5);
+
+// |w| ≤ r_cone with w = p' − Δ formed from this implementation's own h and Δ; spec §3.5.
 template <typename T>
-inline T energyFactorLinear(Vec2<T> p, Vec2<T> delta)
+inline bool atConePoint(Vec3<T> h, Vec2<T> delta)
 {
-    return T(1) / jacobianLinear(p, delta);
+    Vec2<T> w = h.xy() - delta;
+    return dot(w, w) <= kConeRadius<T> * kConeRadius<T>;
+}
+
+// Energy factor of the linear mode, 1 / J_lin(p) at p = T_lin⁻¹(p'); spec eq. (31).
+// J_lin ≥ 1 − |Δ| ≥ 0.01 after the clamp. Within r_cone of C' it is 1, whatever the
+// rounding-small p (spec §3.5).
+template <typename T>
+inline T energyFactorLinear(Vec3<T> h, Vec2<T> p, Vec2<T> delta)
+{
+    return atConePoint(h, delta) ? T(1) : T(1) / jacobianLinear(p, delta);
 }
 
 // Energy factor of the smooth mode, |det DA(p')| = |1 − Δ·∇√t|; spec eq. (31) with (35).
@@ -138,8 +151,9 @@ inline T energyFactorSmooth(Vec3<T> h, Vec2<T> delta)
     T a = dot(delta, w);
     T q = std::sqrt(a * a + k * dot(w, w));
     T m = k - a + q;                    // ≥ k > 0
-    // At p' = C' (q = 0) t has a cone point; ∇q = 0, its mean over directions (spec §3.5).
-    Vec2<T> gradQ = q > T(0) ? (a * delta + k * w) * (T(1) / q) : Vec2<T>{};
+    // Within r_cone of p' = C' (q → 0) t has a cone point: ∇q is replaced by 0, its mean over
+    // directions (spec §3.5, decided on this implementation's own w).
+    Vec2<T> gradQ = !atConePoint(h, delta) && q > T(0) ? (a * delta + k * w) * (T(1) / q) : Vec2<T>{};
     T deltaGradM = dot(delta, gradQ - delta);
     T sm = std::sqrt(m);
     T deltaGradSqrtT = -dot(delta, h.xy()) / (sm * hz) - hz * deltaGradM / (T(2) * m * sm);
@@ -188,7 +202,7 @@ template <typename T>
 inline T energyFactor(Vec3<T> h, Vec2<T> p, Vec2<T> delta, Deformation mode)
 {
     switch (mode) {
-    case Deformation::Linear: return energyFactorLinear(p, delta);
+    case Deformation::Linear: return energyFactorLinear(h, p, delta);
     case Deformation::Smooth: return energyFactorSmooth(h, delta);
     case Deformation::SmoothExact: {
         T pz = std::sqrt(std::max(unwarpZ2(h, delta, unwarpRatio(h, delta, mode)), T(0)));
