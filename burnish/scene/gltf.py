@@ -39,8 +39,10 @@ from pathlib import Path
 
 import numpy as np
 
-from burnish.tools.validate import (ERROR, EXTENSION, GLB_MAGIC, WARNING, GlbError, decode_json, index_message,
-                                    parse_glb, pointer_join, preview, validate_json)
+from burnish.tools.validate.reading import GLB_MAGIC, GlbError, decode_json, parse_glb
+from burnish.tools.validate.report import ERROR, EXTENSION, WARNING
+from burnish.tools.validate.rules import validate_json
+from burnish.tools.validate.values import index_message, pointer_join, preview
 
 from . import limits
 from .accessors import Buffers
@@ -98,10 +100,10 @@ def load(path: str | os.PathLike, *, environment: Environment | str | os.PathLik
 
 def load_document(document: dict, *, file: str, folder: Path, glb_bin: bytes | None = None,
                   notes=()) -> Scene:
-    """The scene of a parsed glTF document that ``burnish.tools.validate.validate_json`` passed.
+    """The scene of a parsed glTF document that ``burnish.tools.validate.rules.validate_json`` passed.
 
     The part of :func:`load` after reading and validating the JSON; ``burnish validate`` runs
-    it too (``burnish.tools.validate_core``), so a file it passes is one this loader loads.
+    it too (``burnish.tools.validate.core``), so a file it passes is one this loader loads.
     ``notes``: validator warnings to keep among the scene's warnings. No environment is attached.
     """
     doc = Document(document, file=file, folder=folder, glb_bin=glb_bin)
