@@ -60,7 +60,7 @@ def _render(renderer, manifest, images, *args):
     return rendered
 
 
-def test_cpp_renderer_passes_environment_cases_by_the_written_contract(tmp_path):
+def test_cpp_renderer_passes_environment_cases_by_the_written_contract(tmp_path, capsys):
     renderer = _ensure_renderer()
     listed = _burnish("conform", "list", "--json")
     assert listed.returncode == 0, listed.stderr
@@ -75,10 +75,15 @@ def test_cpp_renderer_passes_environment_cases_by_the_written_contract(tmp_path)
 
     images = tmp_path / "cpp"
     _render(renderer, manifest, images)
+    # `burnish conform check` through its entry point in this process (the same CLI, without a
+    # Python start per case)
+    from burnish.cli import main
+
     for case_id in ENVIRONMENT_SUBSET:
-        checked = _burnish("conform", "check", str(images), "--level", "environment", "--no-diagnose", "--no-flip",
-                           "--cases", case_id)
-        assert checked.returncode == 0, checked.stdout + checked.stderr
+        code = main(["conform", "check", str(images), "--level", "environment", "--no-diagnose", "--no-flip",
+                     "--cases", case_id])
+        out = capsys.readouterr()
+        assert code == 0, out.out + out.err
 
     # The environment turned the wrong way (R_y(ρ) read as R_y(−ρ)): the same check must fail.
     wrong_case = dict(cases[ROTATED])
@@ -87,9 +92,10 @@ def test_cpp_renderer_passes_environment_cases_by_the_written_contract(tmp_path)
     wrong_manifest.write_text(json.dumps(dict(document, cases=[wrong_case])))
     wrong = tmp_path / "cpp-wrong"
     _render(renderer, wrong_manifest, wrong)
-    failed = _burnish("conform", "check", str(wrong), "--level", "environment", "--no-diagnose", "--no-flip",
-                      "--cases", ROTATED)
-    assert failed.returncode == 1, failed.stdout + failed.stderr
+    code = main(["conform", "check", str(wrong), "--level", "environment", "--no-diagnose", "--no-flip",
+                 "--cases", ROTATED])
+    out = capsys.readouterr()
+    assert code == 1, out.out + out.err
 
 
 def test_cpp_renderer_passes_the_punctual_level_by_the_written_contract(tmp_path):
