@@ -96,6 +96,18 @@ def _add_viewer(sub) -> None:
     add(sub)
 
 
+def _add_tradeoff(sub) -> None:
+    from burnish.viewer.tradeoff import add
+
+    add(sub)
+
+
+def _add_envcases(sub) -> None:
+    from burnish.viewer.env_cases import add
+
+    add(sub)
+
+
 def _add_fuzz(sub) -> None:
     from .fuzz_cli import add
 
@@ -108,4 +120,4 @@ def _add_cpp(sub) -> None:
     add(sub)
 
 
-BENCHMARKS = [_add_scratches, _add_viewer, _add_fuzz, _add_cpp]
+BENCHMARKS = [_add_scratches, _add_viewer, _add_tradeoff, _add_envcases, _add_fuzz, _add_cpp]

@@ -22,6 +22,12 @@ from burnish.scene.model import Environment
 #: quantity, and 256 × 128 texels keep the projection under 10 ms.
 SH_MAX_WIDTH = 256
 
+#: Rec. 709 luminance weights (ITU-R BT.709), for the sampling tables only.
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
+#: Texture units of the map-sampling tables (USE_IBL_MIS): the last ones of the 16 every GL 4.1
+#: fragment stage has, clear of the material textures that count up from unit 1.
+SAMPLING_UNITS = (13, 14, 15)
+
 #: Cosine-lobe convolution constants Â_l (Ramamoorthi & Hanrahan 2001, eq. 8): π, 2π/3, π/4.
 _A_HAT = np.array([np.pi] + [2.0 * np.pi / 3.0] * 3 + [np.pi / 4.0] * 5)
 #: Real SH normalization constants K for the basis b = (1, y, z, x, xy, yz, 3z² − 1, xz, x² − y²).
@@ -80,6 +86,63 @@ def irradiance_sh(image: np.ndarray) -> np.ndarray:
     return (_A_HAT * _K * _K)[:, None] * projection
 
 
+def solid_angle_mipmaps(image: np.ndarray) -> list[np.ndarray]:
+    """The mip chain of an equirect map with each texel the solid-angle mean of its children.
+
+    GL's own mipmaps average the four children equally, as if all texels were the same size;
+    an equirect texel's solid angle is ∝ sin θ, so the polar rows would weigh as much as the
+    horizon's and a filtered lookup would not keep ∫ L dω over its footprint: measured on the
+    studio map, 2 % of the lobe energy lost at 128 samples, 17 % at 4 (bench tradeoff). Each
+    level here halves both sides (a side of 1 stays 1, GL's rule) and keeps Σ L Ω exactly.
+
+    image : (H, W, 3) float; returns [level 0, level 1, …, 1 × 1] as float64 arrays, or None when
+    a side is not a power of two (GL's chain, which then stays, rounds odd sides down).
+    """
+    level = np.asarray(image, np.float64)
+    h, w = level.shape[:2]
+    _, omega = equirect_directions(h, w)
+    weight = np.broadcast_to(omega, (h, w)).copy()
+    levels = [level]
+    while level.shape[0] > 1 or level.shape[1] > 1:
+        h, w = level.shape[:2]
+        fy, fx = (2 if h > 1 else 1), (2 if w > 1 else 1)
+        if h % fy or w % fx:
+            return None
+        lw = (level * weight[..., None]).reshape(h // fy, fy, w // fx, fx, -1).sum(axis=(1, 3))
+        weight = weight.reshape(h // fy, fy, w // fx, fx).sum(axis=(1, 3))
+        level = lw / np.maximum(weight, 1e-300)[..., None]
+        levels.append(level)
+    return levels
+
+
+def sampling_tables(image: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Tables for importance sampling the map (USE_IBL_MIS in ibl.glsl): texel (i, j) is drawn with
+    probability P ∝ Y(i, j) Ω(j) (Rec. 709 luminance times the row's solid angle
+    Ω(j) = (cos θ_j − cos θ_{j+1}) 2π/W), then φ and cos θ uniformly inside it, so the density per
+    solid angle is P/Ω(j), constant within the texel (PBRT 4th ed. §12.5 builds the same kind).
+
+    Returns the marginal CDF over rows (H,), the conditional CDF of each row (H, W) and the density
+    per solid angle (H, W), all float32. A black map gives the uniform sphere (1/4π).
+    """
+    height, width = image.shape[:2]
+    cos_edges = np.cos(np.pi * np.arange(height + 1) / height)
+    omega = (cos_edges[:-1] - cos_edges[1:]) * (2.0 * np.pi / width)            # (H,)
+    weight = np.maximum(np.asarray(image, np.float64)[..., :3] @ LUMINANCE, 0.0) * omega[:, None]
+    total = float(weight.sum())
+    if not (total > 0.0 and np.isfinite(total)):
+        weight = np.broadcast_to(omega[:, None], (height, width)).copy()
+        total = float(weight.sum())
+    rows = weight.sum(axis=1)
+    marginal = np.cumsum(rows) / total
+    marginal[-1] = 1.0
+    safe = np.where(rows > 0.0, rows, 1.0)[:, None]
+    conditional = np.where(rows[:, None] > 0.0, np.cumsum(weight, axis=1) / safe,
+                           (np.arange(width) + 1.0)[None, :] / width)
+    conditional[:, -1] = 1.0
+    density = weight / total / omega[:, None]
+    return marginal.astype(np.float32), conditional.astype(np.float32), density.astype(np.float32)
+
+
 @dataclass
 class GpuEnvironment:
     """An environment uploaded for shading: the mipmapped map and the SH9 coefficients."""
@@ -88,6 +151,8 @@ class GpuEnvironment:
     size: tuple[int, int]
     max_lod: float
     sh: np.ndarray             # (9, 3) float32
+    tables: tuple = ()         # marginal, conditional, density textures (R32F), made on first use
+    image: np.ndarray | None = None
 
     @classmethod
     def upload(cls, ctx, environment: Environment) -> "GpuEnvironment":
@@ -98,12 +163,30 @@ class GpuEnvironment:
         rgba = np.concatenate((image[..., :3], np.ones((h, w, 1), np.float32)), axis=-1)
         # Row 0 (the zenith) goes first, so texture t = 0 is v = 0 of the mapping.
         texture = ctx.texture((w, h), 4, np.ascontiguousarray(rgba).tobytes(), dtype="f4")
-        texture.build_mipmaps()
+        texture.build_mipmaps()    # allocates every level; the levels are then replaced:
+        for level, data in enumerate((solid_angle_mipmaps(image[..., :3]) or [None])[1:], start=1):
+            lh, lw = data.shape[:2]
+            rgba_level = np.concatenate((data, np.ones((lh, lw, 1))), axis=-1).astype(np.float32)
+            texture.write(np.ascontiguousarray(rgba_level).tobytes(), level=level)
         texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
         texture.repeat_x = True    # u wraps around the horizon
         texture.repeat_y = False   # v clamps at the poles
         max_lod = float(np.floor(np.log2(max(w, h))))
-        return cls(texture, (w, h), max_lod, irradiance_sh(image).astype(np.float32))
+        return cls(texture, (w, h), max_lod, irradiance_sh(image).astype(np.float32), image=image)
+
+    def _tables(self):
+        if not self.tables:
+            import moderngl
+
+            marginal, conditional, density = sampling_tables(self.image)
+            made = []
+            for data in (marginal[None, :], conditional, density):
+                t = self.texture.ctx.texture((data.shape[1], data.shape[0]), 1, np.ascontiguousarray(data).tobytes(),
+                                             dtype="f4")
+                t.filter = (moderngl.NEAREST, moderngl.NEAREST)
+                made.append(t)
+            self.tables = tuple(made)
+        return self.tables
 
     def bind(self, program, unit: int, rotation: float, intensity: float) -> None:
         """Set the u_Environment_* uniforms that ``program`` uses."""
@@ -120,6 +203,14 @@ class GpuEnvironment:
                 program[name].value = value
         if "u_Environment_sh" in program:
             program["u_Environment_sh"].write(self.sh.tobytes())
+        if "u_Environment_marginal" in program:
+            for name, table, table_unit in zip(("u_Environment_marginal", "u_Environment_conditional",
+                                                 "u_Environment_density"), self._tables(), SAMPLING_UNITS):
+                table.use(location=table_unit)
+                program[name].value = table_unit
 
     def release(self) -> None:
         self.texture.release()
+        for table in self.tables:
+            table.release()
+        self.tables = ()

@@ -31,6 +31,9 @@ GLSL_VERSION = "#version 410 core"
 
 TECHNIQUES = ("mdf", "normal-map", "none")
 DEFORMATIONS = ("none", "linear", "smooth")
+#: Most Newton steps of the exact smooth inverse: 12 reach float64 rounding everywhere (DESIGN §4).
+MAX_NEWTON_STEPS = 16
+IBL_SAMPLINGS = ("filtered", "unfiltered", "mis")
 DISTRIBUTION_DEFINES = {"ashikhmin-shirley": "DISTRIBUTION_ASHIKHMIN_SHIRLEY",
                         "ward": "DISTRIBUTION_WARD", "ggx": "DISTRIBUTION_GGX"}
 
@@ -47,18 +50,31 @@ class ShadingOptions:
         "none" (ignore the scratch map).
     deformation : None (each material's own mode) or a mode that overrides it.
     use_ibl, use_punctual : environment light and KHR_lights_punctual lights present.
+    ibl_sampling : "filtered" (importance sampling of the lobe with filtered lookups from the mip
+        chain), "unfiltered" (the same with level-0 lookups: USE_IBL_UNFILTERED) or "mis" (lobe and
+        map importance sampling combined by the balance heuristic, level-0 lookups: USE_IBL_MIS).
+    newton_steps : 0 (the normative smooth unwarp, spec eq. (28)) or N > 0 steps of the exact
+        inverse (non-normative, spec eq. (33)): UNWARP_SMOOTH_NEWTON_STEPS=N.
+    energy_conserving : None (each material's own flag) or an override.
     """
 
     technique: str = "mdf"
     deformation: str | None = None
     use_ibl: bool = False
     use_punctual: bool = True
+    ibl_sampling: str = "filtered"
+    newton_steps: int = 0
+    energy_conserving: bool | None = None
 
     def __post_init__(self):
         if self.technique not in TECHNIQUES:
             raise ValueError(f"technique {self.technique!r} is not one of {TECHNIQUES}")
         if self.deformation is not None and self.deformation not in DEFORMATIONS:
             raise ValueError(f"deformation {self.deformation!r} is not one of {DEFORMATIONS}")
+        if self.ibl_sampling not in IBL_SAMPLINGS:
+            raise ValueError(f"ibl_sampling {self.ibl_sampling!r} is not one of {IBL_SAMPLINGS}")
+        if not 0 <= self.newton_steps <= MAX_NEWTON_STEPS:
+            raise ValueError(f"newton_steps must be 0…{MAX_NEWTON_STEPS}, got {self.newton_steps}")
 
 
 def material_defines(material: Material, options: ShadingOptions) -> tuple[str, ...]:
@@ -95,8 +111,11 @@ def material_defines(material: Material, options: ShadingOptions) -> tuple[str, 
             defines.add(f"DEFORMATION_{mode.upper()}")
             if mode != "none":
                 defines.add("HAS_SCRATCH_MAP")
-                if ext.energy_conserving:
+                energy = ext.energy_conserving if options.energy_conserving is None else options.energy_conserving
+                if energy:
                     defines.add("ENERGY_CONSERVING")
+            if mode == "smooth" and options.newton_steps > 0:
+                defines.add(f"UNWARP_SMOOTH_NEWTON_STEPS={options.newton_steps}")
         elif options.technique == "normal-map":
             defines.add("TECHNIQUE_NORMAL_MAP")
             if has_scratch:
@@ -114,9 +133,23 @@ def material_defines(material: Material, options: ShadingOptions) -> tuple[str, 
         defines.add("ALPHA_MODE_MASK")
     if options.use_ibl:
         defines.add("USE_IBL")
+        if options.ibl_sampling == "unfiltered":
+            defines.add("USE_IBL_UNFILTERED")
+        elif options.ibl_sampling == "mis":
+            defines.add("USE_IBL_MIS")
     if options.use_punctual:
         defines.add("USE_PUNCTUAL")
     return tuple(sorted(defines))
+
+
+def gouraud_defines(material: Material, options: ShadingOptions) -> tuple[str, ...]:
+    """The sorted define tuple of the Gouraud program (gouraud.vert) for ``material``.
+
+    The material's distribution with the undeformed lobe (TECHNIQUE_NONE, DEFORMATION_NONE) and
+    no texture: per-vertex lighting cannot read per-pixel maps. Punctual lights only.
+    """
+    undeformed = material_defines(material, ShadingOptions("none", use_ibl=False, use_punctual=options.use_punctual))
+    return tuple(d for d in undeformed if not d.startswith("HAS_") and d != "ALPHA_MODE_MASK")
 
 
 # --- #include and conditional directives --------------------------------------------------------
@@ -218,10 +251,13 @@ def build_source(stage: str, defines: tuple[str, ...] | list[str],
     """Assemble ``stage`` (a file in ``search_dirs``) for ``defines``.
 
     The result starts with the version line and one ``#define`` per define, then the active lines
-    of the stage and its includes (each file once, in first-include order).
+    of the stage and its includes (each file once, in first-include order). A define written
+    ``NAME=VALUE`` (a value define, e.g. ``UNWARP_SMOOTH_NEWTON_STEPS=3``) becomes
+    ``#define NAME VALUE``; ``defined(NAME)`` is true for it.
     """
-    defined = set(defines)
-    out_lines: list[str] = [GLSL_VERSION] + [f"#define {name}" for name in sorted(defined)]
+    pairs = sorted(tuple(d.split("=", 1)) if "=" in d else (d, "") for d in defines)
+    defined = {name for name, _ in pairs}
+    out_lines: list[str] = [GLSL_VERSION] + [f"#define {name} {value}".rstrip() for name, value in pairs]
     origin: list[tuple[str, int]] = [("<prelude>", 0)] * len(out_lines)
     included: set[Path] = set()
 

@@ -62,8 +62,11 @@ def register(subparsers) -> None:
                         help="environment rotation about +Y in degrees (default 0)")
     parser.add_argument("--env-intensity", type=float, default=1.0, metavar="X",
                         help="environment radiance scale (default 1)")
-    parser.add_argument("--samples", type=int, default=128, metavar="N",
-                        help="environment samples per pixel (filtered importance sampling; default 128)")
+    from .renderer import DEFAULT_ENV_SAMPLES
+
+    parser.add_argument("--samples", type=int, default=DEFAULT_ENV_SAMPLES, metavar="N",
+                        help="environment samples per pixel (filtered importance sampling; "
+                             f"default {DEFAULT_ENV_SAMPLES})")
     parser.add_argument("--technique", choices=TECHNIQUES, default="mdf",
                         help="mdf (the spec, default), normal-map (naive baseline) or none")
     parser.add_argument("--deformation", choices=DEFORMATIONS, default=None,

@@ -24,7 +24,7 @@ from burnish.scene.model import (MIRRORED_REPEAT, REPEAT, Environment, Light, Ma
 
 from .camera import View
 from .environment import GpuEnvironment
-from .programs import TECHNIQUES, ProgramCache, ShadingOptions, material_defines
+from .programs import TECHNIQUES, ProgramCache, ShadingOptions, gouraud_defines, material_defines
 
 # GL enums used with moderngl (same values as glTF's sampler enums).
 GL_NEAREST, GL_LINEAR = 0x2600, 0x2601
@@ -40,6 +40,16 @@ SPOT_MIN_COS_DIFFERENCE = 0.001
 MAX_SUPERSAMPLE = 8
 #: Texture unit of the environment map; material textures take the units after it.
 ENVIRONMENT_UNIT = 0
+#: The default environment setting (RenderSettings.samples, .ibl_sampling, .lod_bias), chosen from
+#: the Pareto front of `burnish bench tradeoff` (README, "Speed against error"): multiple
+#: importance sampling of lobe and map with 512 samples; filtered importance sampling, with the
+#: solid-angle mip chain, is unbiased only for lobes wider than the map's features (+20 % energy
+#: on e = (300, 3000) near the studio map's lights at 128 samples) and keeps the footprint of its
+#: sample (bias 0) when chosen.
+DEFAULT_ENV_SAMPLES = 512
+DEFAULT_IBL_SAMPLING = "mis"
+DEFAULT_LOD_BIAS = 0.0
+SHADINGS = ("pixel", "gouraud")
 
 #: The floats of one vertex: position 3, normal 3, tangent 4, texcoord0 2, texcoord1 2.
 VERTEX_FORMAT = "3f 3f 4f 2f 2f"
@@ -62,19 +72,33 @@ class RenderSettings:
     conformance_sampling : read every texture bilinearly from its base level, whatever its sampler's
         filters say (no mipmaps, no NEAREST): the texture sampling of spec §6.5, which the CPU
         reference renderer uses; ``burnish conform run`` turns it on.
+    ibl_sampling : "filtered" (lobe importance sampling, lookups from the mip level of each
+        sample's footprint), "unfiltered" (the same from level 0) or "mis" (lobe and map importance
+        sampling, half the samples each, balance heuristic, level-0 lookups).
+    lod_bias : mip levels added to the filtered lookups' footprint level.
+    newton_steps : 0 = the normative smooth unwarp; N = N Newton steps of the exact inverse
+        (non-normative comparison variant).
+    energy_conserving : None = each material's own flag, or an override (comparison only).
+    shading : "pixel" (the viewer) or "gouraud" (per-vertex lighting of the undeformed lobe by
+        the punctual lights: the unit of cost of the paper's Fig. 11, not a conformant mode).
     """
 
     width: int = 512
     height: int = 512
     technique: str = "mdf"
     deformation: str | None = None
-    samples: int = 128
+    samples: int = DEFAULT_ENV_SAMPLES
     supersample: int = 1
     use_environment: bool = True
     env_rotation: float | None = None
     env_intensity: float | None = None
     background: bool = True
     conformance_sampling: bool = False
+    ibl_sampling: str = DEFAULT_IBL_SAMPLING
+    lod_bias: float = DEFAULT_LOD_BIAS
+    newton_steps: int = 0
+    energy_conserving: bool | None = None
+    shading: str = "pixel"
 
     def __post_init__(self):
         if self.technique not in TECHNIQUES:
@@ -85,6 +109,8 @@ class RenderSettings:
             raise ValueError(f"supersample must be 1…{MAX_SUPERSAMPLE}, got {self.supersample}")
         if self.samples < 1:
             raise ValueError(f"samples must be ≥ 1, got {self.samples}")
+        if self.shading not in SHADINGS:
+            raise ValueError(f"shading {self.shading!r} is not one of {SHADINGS}")
 
 
 _HEADLESS = None
@@ -452,7 +478,9 @@ class Renderer:
 
     def shading_options(self, settings: RenderSettings) -> ShadingOptions:
         use_ibl = settings.use_environment and self._env_source is not None
-        return ShadingOptions(settings.technique, settings.deformation, use_ibl, bool(self.scene.lights))
+        return ShadingOptions(settings.technique, settings.deformation, use_ibl, bool(self.scene.lights),
+                              ibl_sampling=settings.ibl_sampling, newton_steps=settings.newton_steps,
+                              energy_conserving=settings.energy_conserving)
 
     def draw(self, view: View, settings: RenderSettings, framebuffer=None, size=None) -> None:
         """Draw into ``framebuffer`` (default: the renderer's own at the supersampled size)."""
@@ -489,7 +517,10 @@ class Renderer:
         eye = tuple(float(x) for x in view.eye)
         for instance in self.scene.instances:
             material = self.scene.material_of(instance.primitive)
-            program = self.programs.get("surface.vert", "surface.frag", material_defines(material, options))
+            if settings.shading == "gouraud":
+                program = self.programs.get("gouraud.vert", "gouraud.frag", gouraud_defines(material, options))
+            else:
+                program = self.programs.get("surface.vert", "surface.frag", material_defines(material, options))
             _set(program, "u_Camera_viewProjection", view_projection)
             _set(program, "u_Camera_eye", eye)
             world = np.asarray(instance.world, dtype=np.float64)
@@ -503,6 +534,7 @@ class Renderer:
             if env is not None and options.use_ibl:
                 env.bind(program, ENVIRONMENT_UNIT, rotation, intensity)
                 _set(program, "u_Environment_sampleCount", int(settings.samples))
+                _set(program, "u_Environment_lodBias", float(settings.lod_bias))
             ctx.front_face = "cw" if det < 0.0 else "ccw"
             if material.double_sided:
                 ctx.disable(moderngl.CULL_FACE)

@@ -45,3 +45,53 @@ vec3 irradianceSH(vec3 n)
              + u_Environment_sh[8] * (e.x * e.x - e.y * e.y);
     return u_Environment_intensity * max(sum, vec3(0.0));
 }
+
+#if defined(USE_IBL_MIS)
+// Importance sampling of the map (environment.py, sampling_tables): row j from the marginal CDF,
+// column i from row j's conditional CDF, then φ and cos θ uniform inside the texel, so the density
+// per solid angle is the texel's entry of u_Environment_density.
+uniform sampler2D u_Environment_marginal;     // (H × 1) R32F, CDF over rows
+uniform sampler2D u_Environment_conditional;  // (W × H) R32F, CDF over each row's columns
+uniform sampler2D u_Environment_density;      // (W × H) R32F, density per solid angle
+
+// The first index k in [0, n) of row `row` of `cdf` with cdf[k] > u (binary search).
+int searchCDF(sampler2D cdf, int row, int n, float u)
+{
+    int lo = 0, hi = n - 1;
+    while (lo < hi) {
+        int mid = (lo + hi) / 2;
+        if (texelFetch(cdf, ivec2(mid, row), 0).r > u) hi = mid; else lo = mid + 1;
+    }
+    return lo;
+}
+
+// A world direction drawn from the map's density, as vec4(direction, density per solid angle).
+vec4 sampleEnvironment(vec2 u)
+{
+    int width = int(u_Environment_size.x), height = int(u_Environment_size.y);
+    int j = searchCDF(u_Environment_marginal, 0, height, u.y);
+    float below = j > 0 ? texelFetch(u_Environment_marginal, ivec2(j - 1, 0), 0).r : 0.0;
+    float above = texelFetch(u_Environment_marginal, ivec2(j, 0), 0).r;
+    float fv = clamp((u.y - below) / max(above - below, 1e-30), 0.0, 1.0);
+    int i = searchCDF(u_Environment_conditional, j, width, u.x);
+    float left = i > 0 ? texelFetch(u_Environment_conditional, ivec2(i - 1, j), 0).r : 0.0;
+    float right = texelFetch(u_Environment_conditional, ivec2(i, j), 0).r;
+    float fu = clamp((u.x - left) / max(right - left, 1e-30), 0.0, 1.0);
+    // Inside the texel: cos θ uniform between the row's edges, φ uniform across the column.
+    float cosTheta = mix(cos(PI * float(j) / float(height)), cos(PI * float(j + 1) / float(height)), fv);
+    float sinTheta = sqrt(max(1.0 - cosTheta * cosTheta, 0.0));
+    float phi = TWO_PI * ((float(i) + fu) / float(width) - 0.5);
+    vec3 e = vec3(sinTheta * sin(phi), cosTheta, -sinTheta * cos(phi));   // inverse of equirectUV
+    vec2 cs = u_Environment_rotation;
+    vec3 d = vec3(cs.x * e.x + cs.y * e.z, e.y, -cs.y * e.x + cs.x * e.z);  // R_y(rotation) e
+    return vec4(d, texelFetch(u_Environment_density, ivec2(i, j), 0).r);
+}
+
+// The density per solid angle with which sampleEnvironment draws world direction d.
+float environmentDensity(vec3 d)
+{
+    vec2 uv = equirectUV(environmentDirection(d));
+    ivec2 texel = clamp(ivec2(uv * u_Environment_size), ivec2(0), ivec2(u_Environment_size) - 1);
+    return texelFetch(u_Environment_density, texel, 0).r;
+}
+#endif

@@ -9,10 +9,12 @@
 #include "environment.glsl"
 
 uniform int u_Environment_sampleCount;    // specular samples per shading point
-
-// Křivánek & Colbert 2008 eq. (13): one level of bias, so neighbouring samples' footprints
-// overlap a little and few samples stay smooth.
-const float FIS_LOD_BIAS = 1.0;
+#if !defined(USE_IBL_UNFILTERED) && !defined(USE_IBL_MIS)
+// Křivánek & Colbert 2008 eq. (13) add a bias of about one level, so that neighbouring
+// samples' footprints overlap and few samples stay smooth; renderer.py sets it
+// (RenderSettings.lod_bias).
+uniform float u_Environment_lodBias;
+#endif
 // The equirect texel shrinks like sin θ towards the poles; below this the pole row's texels are
 // treated as this size (the row is one point anyway).
 const float EQUIRECT_MIN_SIN = 1e-3;
@@ -21,10 +23,14 @@ const float EQUIRECT_MIN_SIN = 1e-3;
 // Ω_s = 1/(N pdf) and Ω_p = 2π² sin θ/(W H), the solid angle of an equirect texel at d.
 float filteredLod(float pdfL, vec3 d)
 {
+#if defined(USE_IBL_UNFILTERED) || defined(USE_IBL_MIS)
+    return 0.0;  // unfiltered importance sampling: bilinear lookups of level 0, as the reference
+#else
     float sinTheta = max(sqrt(max(1.0 - d.y * d.y, 0.0)), EQUIRECT_MIN_SIN);
     float omegaS = 1.0 / (float(u_Environment_sampleCount) * pdfL);
     float omegaP = 2.0 * PI * PI * sinTheta / (u_Environment_size.x * u_Environment_size.y);
-    return clamp(0.5 * log2(omegaS / omegaP) + FIS_LOD_BIAS, 0.0, u_Environment_maxLod);
+    return clamp(0.5 * log2(omegaS / omegaP) + u_Environment_lodBias, 0.0, u_Environment_maxLod);
+#endif
 }
 
 // The i-th point of the N-point Hammersley set, (radical inverse of i, (i + ½)/N): the same set
@@ -57,6 +63,51 @@ vec3 specularIBL(vec3 v, SurfaceParams s, mat3 tbn)
     }
     return sum / float(max(n, 1));
 }
+
+#if defined(USE_IBL_MIS)
+// Specular radiance toward v by multiple importance sampling (Veach 1997, balance heuristic):
+// N_l = N/2 samples of the lobe (sampleLobe) and N_e = N − N_l of the map (sampleEnvironment),
+// each weighted f L NoL / (N_l pdf_l + N_e pdf_e), level-0 lookups: unbiased against the bilinear
+// map wherever either density is positive (the lobe's covers the integrand), and the map's
+// samples find the small bright lights that a sharp lobe's own samples miss.
+vec3 specularIBLMIS(vec3 v, SurfaceParams s, mat3 tbn)
+{
+    int n = u_Environment_sampleCount;
+    int nl = max(n / 2, 1);
+    int ne = max(n - nl, 1);
+    vec3 sum = vec3(0.0);
+    if (!(shadingCosine(v, s) > 0.0)) return sum;
+    for (int i = 0; i < nl; ++i) {
+        vec4 hp = sampleLobe(hammersley(i, nl), s);
+        if (!(hp.w > 0.0)) continue;
+        float VoH = dot(v, hp.xyz);
+        if (!(VoH > 0.0)) continue;
+        vec3 l = 2.0 * VoH * hp.xyz - v;
+        float NoL = incidentCosine(l, s);
+        if (!(NoL > 0.0)) continue;
+        vec3 lWorld = tbn * l;
+        float pdfL = hp.w / (4.0 * VoH);
+        float weight = float(nl) * pdfL + float(ne) * environmentDensity(lWorld);
+        sum += environmentRadiance(lWorld, 0.0) * BRDF_specular(l, v, hp.xyz, s) * (NoL / weight);
+    }
+    for (int i = 0; i < ne; ++i) {
+        vec4 dp = sampleEnvironment(hammersley(i, ne));
+        if (!(dp.w > 0.0)) continue;
+        vec3 l = dp.xyz * tbn;  // world → tangent frame
+        float NoL = incidentCosine(l, s);
+        if (!(NoL > 0.0)) continue;
+        vec3 sumLV = l + v;
+        float len2 = dot(sumLV, sumLV);
+        if (!(len2 > HALF_VECTOR_MIN2)) continue;
+        vec3 h = sumLV * inversesqrt(len2);
+        float VoH = dot(v, h);
+        if (!(VoH > 0.0)) continue;
+        float weight = float(nl) * pdfLobe(h, s) / (4.0 * VoH) + float(ne) * dp.w;
+        sum += environmentRadiance(dp.xyz, 0.0) * BRDF_specular(l, v, h, s) * (NoL / weight);
+    }
+    return sum;
+}
+#endif
 
 // Diffuse radiance toward v: f_d E(n) with the VoH of f_d replaced by NoV (the view-dependent
 // Fresnel of glTF appendix B, averaged over the hemisphere as in most real-time IBL).

@@ -85,10 +85,12 @@ vec4 sampleDistribution(vec2 u, SurfaceParams s)
 }
 
 // A half vector of the compiled technique's lobe in the tangent frame, with its pdf.
-// mdf with a deformation: draw p from D, push it through the forward warp, and apply spec
-// eq. (37), pdf(h') = pdf(h) z(p') / (z(p) |J_T(p)|); samples pushed past the rim are lost.
-// (For `smooth` these samples have the forward warp's density, not that of the normative
-// D(A(h)): the estimator stays unbiased wherever the pdf is nonzero; DESIGN §4.)
+// mdf with a deformation: draw p from D and move it to the h' whose D'(h') is D(p): linear, the
+// forward warp (T⁻¹ is exact), with spec eq. (37), pdf(h') = pdf(h) z(p') / (z(p) |J_T(p)|);
+// smooth, the preimage of p under the normative unwarp A (deform.glsl, preimageSmooth), with
+// pdf(h') = pdf(h) z(p') |det DA(p')| / z(p) (the forward smooth warp T is not A⁻¹, and its
+// samples made D'/pdf vary wildly on sharp lobes); the exact-inverse variant, whose D' is
+// D(T⁻¹(h)), uses T itself. Samples that land past the rim are lost.
 // Naive baseline: D's sampler in the tilted frame.
 vec4 sampleLobe(vec2 u, SurfaceParams s)
 {
@@ -99,14 +101,21 @@ vec4 sampleLobe(vec2 u, SurfaceParams s)
 #if defined(DEFORMATION_LINEAR)
     vec2 pw = warpLinear(h.xy, s.delta);
     float jacobian = jacobianLinear(h.xy, s.delta);
-#else
+#elif defined(UNWARP_SMOOTH_NEWTON_STEPS)
     vec2 pw = warpSmooth(h.xy, s.delta);
     float jacobian = jacobianSmooth(h.xy, s.delta);
+#else
+    vec2 pw = preimageSmooth(h.xy, s.delta);
 #endif
     float r2 = dot(pw, pw);
     if (!(r2 < 1.0)) return vec4(0.0);
     float zw = sqrt(1.0 - r2);
+#if defined(DEFORMATION_SMOOTH) && !defined(UNWARP_SMOOTH_NEWTON_STEPS)
+    // p = A(p'): pdf per area of p' is pdf_A(p) |det DA(p')|, and pdf_ω = pdf_A z.
+    float pdf = h.w * zw * abs(jacobianUnwarpSmooth(vec3(pw, zw), s.delta)) / h.z;
+#else
     float pdf = h.w * zw / (h.z * abs(jacobian));
+#endif
     // A fold (J = 0) gives an infinite density: the sample carries no weight.
     if (!(pdf > 0.0) || isinf(pdf)) return vec4(0.0);
     return vec4(pw, zw, pdf);
@@ -114,3 +123,45 @@ vec4 sampleLobe(vec2 u, SurfaceParams s)
     return h;
 #endif
 }
+
+#if defined(USE_IBL_MIS)
+// Density per solid angle with which sampleDistribution draws h (frame with normal z): AS D,
+// Ward and GGX D·cos θ (the samplers above).
+float pdfDistribution(vec2 p, float z2, SurfaceParams s)
+{
+    vec2 pa = unrotate2(p, s.anisotropy);
+#if defined(DISTRIBUTION_ASHIKHMIN_SHIRLEY)
+    return D_AshikhminShirley(pa, z2, s.alpha);
+#elif defined(DISTRIBUTION_WARD)
+    return D_Ward(pa, z2, s.alpha) * sqrt(z2);
+#else
+    return D_GGX(pa, z2, s.alpha) * sqrt(z2);
+#endif
+}
+
+// The density per solid angle with which sampleLobe draws a given h (tangent frame): what the
+// balance heuristic needs for the map's samples. The same Jacobians as sampleLobe, evaluated at
+// the point p = U(h) the sample would have come from.
+float pdfLobe(vec3 h, SurfaceParams s)
+{
+    if (!(h.z > 0.0)) return 0.0;
+#if defined(TECHNIQUE_NORMAL_MAP)
+    vec3 ht = h * s.tilt;  // into (T̃, B̃, ñ)
+    return ht.z > 0.0 ? pdfDistribution(ht.xy, ht.z * ht.z, s) : 0.0;
+#elif defined(MATERIAL_SCRATCHED_ANISOTROPY) && (defined(DEFORMATION_LINEAR) || defined(DEFORMATION_SMOOTH))
+    vec3 pz = unwarp(h, s.delta);
+    if (!(pz.z > 0.0)) return 0.0;
+    float pdf = pdfDistribution(pz.xy, pz.z, s);
+    float zp = sqrt(pz.z);
+#if defined(DEFORMATION_LINEAR)
+    return pdf * h.z / (zp * abs(jacobianLinear(pz.xy, s.delta)));
+#elif defined(UNWARP_SMOOTH_NEWTON_STEPS)
+    return pdf * h.z / (zp * abs(jacobianSmooth(pz.xy, s.delta)));
+#else
+    return pdf * h.z * abs(jacobianUnwarpSmooth(h, s.delta)) / zp;
+#endif
+#else
+    return pdfDistribution(h.xy, h.z * h.z, s);
+#endif
+}
+#endif

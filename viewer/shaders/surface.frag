@@ -50,7 +50,12 @@ void main()
 #else
     vec3 nWorld = tbn[2];
 #endif
-    color += m.occlusion * (specularIBL(v, m.surface, tbn) + diffuseIBL(v, m.surface, nWorld));
+#if defined(USE_IBL_MIS)
+    vec3 specular = specularIBLMIS(v, m.surface, tbn);
+#else
+    vec3 specular = specularIBL(v, m.surface, tbn);
+#endif
+    color += m.occlusion * (specular + diffuseIBL(v, m.surface, nWorld));
 #endif
     o_color = vec4(color, 1.0);
 }

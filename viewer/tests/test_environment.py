@@ -111,7 +111,11 @@ def test_environment_orientation_background_and_reflection(ctx):
         renderer.release()
         centre[degrees] = image[size // 2, size // 2, 0]
         if degrees == 90.0:
-            row, col = np.unravel_index(np.argmax(image[..., 0]), image.shape[:2])
-            assert (abs(row - size // 2), abs(col - size // 2)) <= (1, 1), "the reflection must be centred"
+            # The reflected spot is a plateau (a disk of constant radiance): its centroid, not the
+            # argmax, which the estimator's last digits move across the plateau (MIS, the default).
+            bright = image[..., 0] > 0.5 * image[..., 0].max()
+            rows, cols = np.nonzero(bright)
+            assert abs(rows.mean() - size // 2) <= 1 and abs(cols.mean() - size // 2) <= 1, \
+                "the reflection must be centred"
             assert image[0, 0, 0] < 0.1 * centre[degrees]
     assert centre[90.0] > 5.0 and centre[0.0] < 0.5, centre

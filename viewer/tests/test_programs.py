@@ -16,7 +16,8 @@ from burnish.viewer.programs import (SHADER_DIR, ProgramCache, ShaderError, Shad
                                      material_defines)
 
 DEFORMATION_FUNCTIONS = ("rayRatio", "unwarp", "unwarpLinear", "unwarpSmooth", "warpLinear", "warpSmooth",
-                         "jacobianLinear", "jacobianSmooth", "jacobianUnwarpSmooth", "energyFactor")
+                         "jacobianLinear", "jacobianSmooth", "jacobianUnwarpSmooth", "energyFactor",
+                         "preimageSmooth", "unwarpSmoothNewton")
 D_FUNCTIONS = {"ashikhmin-shirley": "D_AshikhminShirley", "ward": "D_Ward", "ggx": "D_GGX"}
 V_FUNCTIONS = {"ashikhmin-shirley": "V_AshikhminShirley", "ward": "V_Ward", "ggx": "V_GGX"}
 SAMPLERS = {"ashikhmin-shirley": "sampleAshikhminShirley", "ward": "sampleWard", "ggx": "sampleGGX"}
@@ -62,8 +63,10 @@ def test_each_distribution_compiles_only_its_own_terms(distribution):
     ("none", (), DEFORMATION_FUNCTIONS),
     ("linear", ("rayRatio", "unwarpLinear", "warpLinear", "jacobianLinear"),
      ("unwarpSmooth", "warpSmooth", "jacobianSmooth", "jacobianUnwarpSmooth", "energyFactor")),
-    ("smooth", ("rayRatio", "unwarpSmooth", "warpSmooth", "jacobianSmooth"),
-     ("unwarpLinear", "warpLinear", "jacobianLinear", "jacobianUnwarpSmooth", "energyFactor")),
+    # With IBL the smooth sampler inverts the normative unwarp (preimageSmooth, its Jacobian);
+    # the forward smooth warp belongs to the exact-inverse comparison variant only.
+    ("smooth", ("rayRatio", "unwarpSmooth", "preimageSmooth", "jacobianUnwarpSmooth"),
+     ("unwarpLinear", "warpLinear", "jacobianLinear", "warpSmooth", "jacobianSmooth", "energyFactor")),
 ])
 def test_each_deformation_mode_compiles_only_its_own_warp(mode, present, absent):
     defines = material_defines(ext_material(deformation=mode), ShadingOptions(use_ibl=True))
