@@ -513,37 +513,42 @@ class Renderer:
             self._background_vao.render(moderngl.TRIANGLES, vertices=3)
 
         ctx.enable(moderngl.DEPTH_TEST)
-        view_projection = _mat4_bytes(view.view_projection)
-        eye = tuple(float(x) for x in view.eye)
-        for instance in self.scene.instances:
-            material = self.scene.material_of(instance.primitive)
-            if settings.shading == "gouraud":
-                program = self.programs.get("gouraud.vert", "gouraud.frag", gouraud_defines(material, options))
-            else:
-                program = self.programs.get("surface.vert", "surface.frag", material_defines(material, options))
-            _set(program, "u_Camera_viewProjection", view_projection)
-            _set(program, "u_Camera_eye", eye)
-            world = np.asarray(instance.world, dtype=np.float64)
-            det = float(np.linalg.det(world[:3, :3]))
-            _set(program, "u_Model_matrix", _mat4_bytes(world))
-            normal_matrix = np.linalg.inv(world[:3, :3]).T if det != 0.0 else np.eye(3)
-            _set(program, "u_Model_normalMatrix", _mat4_bytes(normal_matrix))
-            _set(program, "u_Model_handedness", -1.0 if det < 0.0 else 1.0)
-            self._bind_material(program, material)
-            self._bind_lights(program, self.scene.lights)
-            if env is not None and options.use_ibl:
-                env.bind(program, ENVIRONMENT_UNIT, rotation, intensity)
-                _set(program, "u_Environment_sampleCount", int(settings.samples))
-                _set(program, "u_Environment_lodBias", float(settings.lod_bias))
-            ctx.front_face = "cw" if det < 0.0 else "ccw"
-            if material.double_sided:
-                ctx.disable(moderngl.CULL_FACE)
-            else:
-                ctx.enable(moderngl.CULL_FACE)
-                ctx.cull_face = "back"
-            self._vao(instance.primitive, program).render(moderngl.TRIANGLES)
-        ctx.front_face = "ccw"
-        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        try:
+            view_projection = _mat4_bytes(view.view_projection)
+            eye = tuple(float(x) for x in view.eye)
+            for instance in self.scene.instances:
+                material = self.scene.material_of(instance.primitive)
+                if settings.shading == "gouraud":
+                    program = self.programs.get("gouraud.vert", "gouraud.frag", gouraud_defines(material, options))
+                else:
+                    program = self.programs.get("surface.vert", "surface.frag", material_defines(material, options))
+                _set(program, "u_Camera_viewProjection", view_projection)
+                _set(program, "u_Camera_eye", eye)
+                world = np.asarray(instance.world, dtype=np.float64)
+                det = float(np.linalg.det(world[:3, :3]))
+                _set(program, "u_Model_matrix", _mat4_bytes(world))
+                normal_matrix = np.linalg.inv(world[:3, :3]).T if det != 0.0 else np.eye(3)
+                _set(program, "u_Model_normalMatrix", _mat4_bytes(normal_matrix))
+                _set(program, "u_Model_handedness", -1.0 if det < 0.0 else 1.0)
+                self._bind_material(program, material)
+                self._bind_lights(program, self.scene.lights)
+                if env is not None and options.use_ibl:
+                    env.bind(program, ENVIRONMENT_UNIT, rotation, intensity)
+                    _set(program, "u_Environment_sampleCount", int(settings.samples))
+                    _set(program, "u_Environment_lodBias", float(settings.lod_bias))
+                ctx.front_face = "cw" if det < 0.0 else "ccw"
+                if material.double_sided:
+                    ctx.disable(moderngl.CULL_FACE)
+                else:
+                    ctx.enable(moderngl.CULL_FACE)
+                    ctx.cull_face = "back"
+                self._vao(instance.primitive, program).render(moderngl.TRIANGLES)
+        finally:
+            # Leave the context as found, also when a program fails to build: a sampler object left
+            # bound overrides the parameters of any texture bound to its unit later (test_gl_state.py).
+            ctx.clear_samplers()
+            ctx.front_face = "ccw"
+            ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 
     def read(self, settings: RenderSettings) -> np.ndarray:
         """The last :meth:`draw` into the own framebuffer, as (H, W, 4) float32, row 0 at the top,

@@ -1,24 +1,13 @@
-// Material inputs: uniforms, texture fetches with KHR_texture_transform, and the scratch decode
-// (texels.glsl), gathered into SurfaceParams for lobe.glsl. Uniform names carry their extension
-// (u_Material_* core glTF, u_ScratchedAniso_* EXT_materials_scratched_anisotropy,
-// u_Anisotropy_* KHR_materials_anisotropy); which exist depends on the HAS_*_MAP defines.
+// Material inputs of the fragment stage: the texture slots (uniforms and fetches with
+// KHR_texture_transform and MIRRORED_REPEAT, textures.glsl) and the scratch decode (texels.glsl)
+// on top of the factors of material_factors.glsl, gathered into SurfaceParams for lobe.glsl.
+// Which uniforms exist depends on the HAS_*_MAP defines. Fragment stage only: sampleSlot takes
+// derivatives of the texture coordinates.
 
-#include "math.glsl"
-#include "lobe.glsl"
+#include "material_factors.glsl"
 #include "texels.glsl"
 #include "textures.glsl"
 #include "frame.glsl"
-#include "anisotropy.glsl"
-
-// Spec §3.2: Ward and GGX widths below α_min are raised to it before eq. (7), (8), (15), (35), (36):
-// roughness 0 makes eq. (8) a delta function, and below ~1e-19 α_x α_y underflows (∞·0).
-const float ALPHA_MIN = 1e-4;
-
-uniform vec4 u_Material_baseColorFactor;
-uniform float u_Material_metallicFactor;
-uniform float u_Material_roughnessFactor;
-uniform vec3 u_Material_emissiveFactor;
-uniform float u_Material_alphaCutoff;
 
 // Every texture slot: the sampler, its KHR_texture_transform as a 3×3 matrix (identity when
 // absent), its TEXCOORD set and its MIRRORED_REPEAT axes (1 where mirrored; sampleSlot).
@@ -55,15 +44,6 @@ uniform int u_Material_emissiveTexCoord;
 uniform vec2 u_Material_emissiveMirror;
 #endif
 
-#if defined(MATERIAL_SCRATCHED_ANISOTROPY) && defined(DISTRIBUTION_ASHIKHMIN_SHIRLEY)
-uniform vec2 u_ScratchedAniso_exponents;
-#endif
-#if defined(MATERIAL_SCRATCHED_ANISOTROPY) && defined(DISTRIBUTION_WARD)
-uniform vec2 u_ScratchedAniso_wardRoughness;
-#endif
-#if defined(MATERIAL_SCRATCHED_ANISOTROPY) && !defined(DISTRIBUTION_GGX)
-uniform float u_ScratchedAniso_rotation;         // radians CCW from T (spec eq. (3))
-#endif
 #if defined(HAS_SCRATCH_MAP)
 uniform sampler2D u_ScratchedAniso_scratchTexture;   // UNORM 8 or 16 bit, linear
 uniform mat3 u_ScratchedAniso_scratchUVTransform;
@@ -74,23 +54,12 @@ uniform vec2 u_ScratchedAniso_scratchRotation;       // (cos r, sin r), r = KHR_
 uniform vec2 u_ScratchedAniso_scratchScaleSign;      // signs of KHR_texture_transform.scale
 #endif
 
-#if defined(MATERIAL_ANISOTROPY)
-uniform float u_Anisotropy_strength;
-uniform vec2 u_Anisotropy_rotation;              // (cos, sin) of anisotropyRotation
-#if defined(HAS_ANISOTROPY_MAP)
+#if defined(MATERIAL_ANISOTROPY) && defined(HAS_ANISOTROPY_MAP)
 uniform sampler2D u_Anisotropy_texture;
 uniform mat3 u_Anisotropy_UVTransform;
 uniform int u_Anisotropy_texCoord;
 uniform vec2 u_Anisotropy_mirror;
 #endif
-#endif
-
-struct MaterialInputs {
-    SurfaceParams surface;
-    vec3 emissive;
-    float occlusion;   // applies to environment light only (glTF core)
-    float alpha;
-};
 
 #if defined(HAS_NORMAL_MAP)
 // Tangent-space normal of the core normalTexture (glTF 2.0 §3.9.3), unit length.
@@ -115,7 +84,6 @@ vec2 scratchDelta(vec2 uv0, vec2 uv1)
 
 MaterialInputs materialInputs(vec2 uv0, vec2 uv1)
 {
-    MaterialInputs m;
     vec4 baseColor = u_Material_baseColorFactor;
 #if defined(HAS_BASE_COLOR_MAP)
     baseColor *= sampleSlot(u_Material_baseColorTexture,
@@ -131,61 +99,27 @@ MaterialInputs materialInputs(vec2 uv0, vec2 uv1)
     roughness *= mr.g;
     metallic *= mr.b;
 #endif
-    m.surface.baseColor = baseColor.rgb;
-    m.surface.metallic = clamp(metallic, 0.0, 1.0);
-    m.alpha = baseColor.a;
-
-#if defined(MATERIAL_SCRATCHED_ANISOTROPY) && defined(DISTRIBUTION_ASHIKHMIN_SHIRLEY)
-    m.surface.alpha = u_ScratchedAniso_exponents;
-#elif defined(MATERIAL_SCRATCHED_ANISOTROPY) && defined(DISTRIBUTION_WARD)
-    m.surface.alpha = max(u_ScratchedAniso_wardRoughness, vec2(ALPHA_MIN));
-#else
-    // GGX (core glTF or the extension with distribution "ggx"): α = roughness²; spec eq. (9).
-    float r = clamp(roughness, 0.0, 1.0);
-    m.surface.alpha = vec2(r * r);
-#endif
-
-#if defined(MATERIAL_SCRATCHED_ANISOTROPY) && !defined(DISTRIBUTION_GGX)
-    m.surface.anisotropy = vec2(cos(u_ScratchedAniso_rotation), sin(u_ScratchedAniso_rotation));
-#elif defined(MATERIAL_ANISOTROPY)
-    // KHR_materials_anisotropy: direction and strength; α_t = mix(α, 1, s²), α_b = α; spec eq. (9), (10).
     vec3 directionStrength = vec3(1.0, 0.0, 1.0);
-#if defined(HAS_ANISOTROPY_MAP)
+#if defined(MATERIAL_ANISOTROPY) && defined(HAS_ANISOTROPY_MAP)
     directionStrength = anisotropyTexel(sampleSlot(u_Anisotropy_texture,
         slotUV(uv0, uv1, u_Anisotropy_texCoord, u_Anisotropy_UVTransform), u_Anisotropy_mirror).rgb);
 #endif
-    vec4 anisotropy = anisotropyParameters(m.surface.alpha.y, u_Anisotropy_strength, u_Anisotropy_rotation,
-                                           directionStrength);
-    m.surface.alpha.x = anisotropy.x;
-    m.surface.anisotropy = anisotropy.zw;
-#else
-    m.surface.anisotropy = vec2(1.0, 0.0);
-#endif
-#if defined(DISTRIBUTION_GGX)
-    m.surface.alpha = max(m.surface.alpha, vec2(ALPHA_MIN));
-#endif
-
+    vec2 delta = vec2(0.0);
 #if defined(HAS_SCRATCH_MAP)
-    m.surface.delta = scratchDelta(uv0, uv1);
-#else
-    m.surface.delta = vec2(0.0);
+    delta = scratchDelta(uv0, uv1);
 #endif
-#if defined(TECHNIQUE_NORMAL_MAP)
-    m.surface.tilt = tiltedFrame(m.surface.delta);
-#endif
-
-    m.emissive = u_Material_emissiveFactor;
+    vec3 emissive = u_Material_emissiveFactor;
 #if defined(HAS_EMISSIVE_MAP)
-    m.emissive *= sampleSlot(u_Material_emissiveTexture,
-                             slotUV(uv0, uv1, u_Material_emissiveTexCoord, u_Material_emissiveUVTransform),
-                             u_Material_emissiveMirror).rgb;
+    emissive *= sampleSlot(u_Material_emissiveTexture,
+                           slotUV(uv0, uv1, u_Material_emissiveTexCoord, u_Material_emissiveUVTransform),
+                           u_Material_emissiveMirror).rgb;
 #endif
-    m.occlusion = 1.0;
+    float occlusion = 1.0;
 #if defined(HAS_OCCLUSION_MAP)
     float ao = sampleSlot(u_Material_occlusionTexture,
                           slotUV(uv0, uv1, u_Material_occlusionTexCoord, u_Material_occlusionUVTransform),
                           u_Material_occlusionMirror).r;
-    m.occlusion = 1.0 + u_Material_occlusionStrength * (ao - 1.0);
+    occlusion = 1.0 + u_Material_occlusionStrength * (ao - 1.0);
 #endif
-    return m;
+    return composeMaterial(baseColor, metallic, roughness, directionStrength, delta, emissive, occlusion);
 }

@@ -32,5 +32,6 @@ def ctx(gl):
     yield gl
     gl.disable(moderngl.BLEND | moderngl.DEPTH_TEST | moderngl.CULL_FACE)
     gl.front_face = "ccw"
+    gl.clear_samplers()   # a bound sampler object would override the next test's texture parameters
     error = gl.error  # reading the flag also clears it for the next test
     assert error == "GL_NO_ERROR", f"the test left a GL error: {error}"

@@ -155,3 +155,29 @@ def test_preprocessor_rules(tmp_path):
     with pytest.raises(ShaderError, match="NEED is required"):
         build_source("error.frag", (), (tmp_path,))
     assert "#define NEED" in build_source("error.frag", ("NEED",), (tmp_path,)).text
+
+
+#: GLSL 4.10 §8.13.1: the derivative functions exist in the fragment stage only; a vertex stage
+#: that calls one (or defines a function that does) fails to compile.
+DERIVATIVES = re.compile(r"\b(dFdx|dFdy|fwidth)\s*\(")
+
+
+@pytest.mark.parametrize("material", [
+    ext_material("ashikhmin-shirley"), ext_material("ward", "linear", ec=True),
+    Material(roughness=0.4, anisotropy=Anisotropy(0.5, 0.3, TextureRef(Texture(np.zeros((2, 2, 3), np.uint8))))),
+    Material(base_color_texture=_scratch(), normal_texture=_scratch(), emissive_texture=_scratch()),
+], ids=["as-smooth", "ward-linear-ec", "ggx-khr-anisotropy-map", "core-textured"])
+def test_gouraud_vertex_stage_has_no_derivatives_and_compiles(gl, material):
+    """gouraud.vert (per-vertex lighting, Fig. 11's unit) for materials with and without textures:
+    its assembled source holds no derivative call (material_factors.glsl, not material.glsl's
+    sampleSlot, which merging textures.glsl into it once broke), and the driver compiles it."""
+    from burnish.viewer.programs import gouraud_defines
+
+    defines = gouraud_defines(material, ShadingOptions())
+    text = re.sub(r"//[^\n]*", "", build_source("gouraud.vert", defines).text)
+    assert not DERIVATIVES.search(text), DERIVATIVES.search(text).group(0)
+    cache = ProgramCache(gl)
+    try:
+        cache.get("gouraud.vert", "gouraud.frag", defines)
+    finally:
+        cache.release()
