@@ -103,7 +103,7 @@ def _add_tradeoff(sub) -> None:
 
 
 def _add_envcases(sub) -> None:
-    from burnish.viewer.env_cases import add
+    from burnish.viewer.tradeoff.env_cases import add
 
     add(sub)
 

@@ -19,11 +19,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from burnish.scene.model import (MIRRORED_REPEAT, REPEAT, Environment, Light, Material,
+from burnish.scene.model import (REPEAT, Environment, Light, Material,
                                  Primitive, Scene, TextureRef)
 
 from .camera import View
 from .environment import GpuEnvironment
+from .gpu_data import (MAX_LIGHTS, VERTEX_ATTRIBUTES, VERTEX_FORMAT, light_uniforms, mat4_bytes, mirror_axes,
+                       texture_payload, uv_transform, vertex_data)
 from .programs import TECHNIQUES, ProgramCache, ShadingOptions, gouraud_defines, material_defines
 
 # GL enums used with moderngl (same values as glTF's sampler enums).
@@ -31,11 +33,6 @@ GL_NEAREST, GL_LINEAR = 0x2600, 0x2601
 GL_LINEAR_MIPMAP_LINEAR = 0x2703
 GL_MIPMAP_FILTERS = (0x2700, 0x2701, 0x2702, 0x2703)
 
-#: Must match MAX_LIGHTS in shaders/punctual.glsl.
-MAX_LIGHTS = 8
-LIGHT_TYPES = {"directional": 0, "point": 1, "spot": 2}
-#: KHR_lights_punctual's guard on the spot cone's cosine difference.
-SPOT_MIN_COS_DIFFERENCE = 0.001
 #: Largest supersampling factor: 8× of a 2048² image is already 16384², llvmpipe's limit.
 MAX_SUPERSAMPLE = 8
 #: Texture unit of the environment map; material textures take the units after it.
@@ -50,10 +47,6 @@ DEFAULT_ENV_SAMPLES = 512
 DEFAULT_IBL_SAMPLING = "mis"
 DEFAULT_LOD_BIAS = 0.0
 SHADINGS = ("pixel", "gouraud")
-
-#: The floats of one vertex: position 3, normal 3, tangent 4, texcoord0 2, texcoord1 2.
-VERTEX_FORMAT = "3f 3f 4f 2f 2f"
-VERTEX_ATTRIBUTES = ("a_position", "a_normal", "a_tangent", "a_texcoord0", "a_texcoord1")
 
 
 @dataclass(frozen=True)
@@ -132,71 +125,6 @@ def headless_context():
     return _HEADLESS
 
 
-# --- geometry -----------------------------------------------------------------------------------
-
-def _flat_normals(positions: np.ndarray, indices: np.ndarray):
-    """Unindexed triangles with face normals (glTF: no NORMAL means flat shading)."""
-    tri = indices.reshape(-1, 3)
-    p = positions[tri]                                    # (M, 3, 3)
-    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-    n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-30)
-    return np.repeat(n, 3, axis=0).astype(np.float32), tri.reshape(-1)
-
-
-def generated_tangents(positions, normals, uv, indices) -> np.ndarray:
-    """Per-vertex tangents from UV gradients (Lengyel 2001), for primitives without TANGENT.
-
-    Not MikkTSpace: good enough for the core normalTexture of an asset that omitted TANGENT
-    (the extension itself requires TANGENT, so its shading never uses these). (N, 4) float32.
-    """
-    tri = indices.reshape(-1, 3)
-    p, t = positions[tri].astype(np.float64), uv[tri].astype(np.float64)
-    e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
-    d1, d2 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
-    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
-    r = np.where(np.abs(det) > 1e-20, 1.0 / np.where(det == 0, 1.0, det), 0.0)[:, None]
-    sdir = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * r
-    # glTF's v grows downward while B points up the image (+Y = −v): the bitangent is −∂p/∂v.
-    tdir = -(e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * r
-    tan, bit = np.zeros_like(positions, dtype=np.float64), np.zeros_like(positions, dtype=np.float64)
-    for k in range(3):
-        np.add.at(tan, tri[:, k], sdir)
-        np.add.at(bit, tri[:, k], tdir)
-    n = normals.astype(np.float64)
-    tan -= n * np.sum(n * tan, axis=-1, keepdims=True)
-    length = np.linalg.norm(tan, axis=-1, keepdims=True)
-    tan = np.where(length > 1e-20, tan / np.where(length > 0, length, 1.0), 0.0)
-    w = np.where(np.sum(np.cross(n, tan) * bit, axis=-1) < 0.0, -1.0, 1.0)
-    return np.concatenate((tan, w[:, None]), axis=-1).astype(np.float32)
-
-
-def vertex_data(primitive: Primitive, warnings: list[str] | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Interleaved float32 vertices (N, 14) in VERTEX_FORMAT order and uint32 indices."""
-    positions = np.asarray(primitive.positions, dtype=np.float32)
-    indices = np.asarray(primitive.indices, dtype=np.uint32)
-    texcoords = [np.asarray(t, dtype=np.float32) for t in primitive.texcoords[:2]]
-    normals = primitive.normals
-    tangents = primitive.tangents
-    if normals is None:
-        normals, order = _flat_normals(positions, indices)
-        positions = positions[order]
-        texcoords = [t[order] for t in texcoords]
-        tangents = None if tangents is None else np.asarray(tangents)[order]
-        indices = np.arange(len(order), dtype=np.uint32)
-    normals = np.asarray(normals, dtype=np.float32)
-    n = len(positions)
-    while len(texcoords) < 2:
-        texcoords.append(np.zeros((n, 2), np.float32))
-    if tangents is None:
-        if primitive.texcoords:
-            tangents = generated_tangents(positions, normals, texcoords[0], indices)
-        else:
-            tangents = np.zeros((n, 4), np.float32)  # the shader picks a perpendicular
-    tangents = np.asarray(tangents, dtype=np.float32)
-    data = np.concatenate((positions, normals, tangents, texcoords[0], texcoords[1]), axis=1)
-    return np.ascontiguousarray(data, dtype=np.float32), indices
-
-
 @dataclass
 class _GpuPrimitive:
     vbo: object
@@ -205,11 +133,6 @@ class _GpuPrimitive:
 
 
 # --- the renderer -------------------------------------------------------------------------------
-
-def _mat4_bytes(m: np.ndarray) -> bytes:
-    """A column-vector numpy matrix as GLSL's column-major float32 bytes."""
-    return np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype=np.float32).tobytes()
-
 
 def _set(program, name: str, value) -> None:
     """Set a uniform if the program has it (the compiler drops what a variant does not use)."""
@@ -236,39 +159,6 @@ def release_framebuffer(ctx, framebuffer, attachments: bool = True) -> None:
         if framebuffer.depth_attachment is not None:
             framebuffer.depth_attachment.release()
     framebuffer.release()
-
-
-def texture_payload(image: np.ndarray, bits: int, srgb: bool) -> tuple[bytes, str]:
-    """Texel bytes and moderngl dtype of a stored (H, W, C) uint8/uint16 image.
-
-    - sRGB slots: decoded here to linear float32 (filtering then happens in linear space, as with
-      GL's sRGB formats): llvmpipe's sRGB texture decode is an approximation, measured 0.2 % to
-      2.5 % off the IEC 61966-2-1 curve on 8-bit values, too far for a reference viewer.
-    - Linear data (scratch, normal, metallic-roughness, occlusion, anisotropy maps): 16-bit UNORM.
-      An 8-bit code c is uploaded as 257 c, which is exactly c/255 in 16-bit UNORM (257 · 255 =
-      65535), because llvmpipe rounds filtered UNORM8 results to whole 8-bit codes (DESIGN §9):
-      bilinear filtering between codes 100 and 101 gave 2 values instead of a ramp, and an 8-bit
-      fig12 scratch map failed 16.5 % of its interior pixels. Spec §6.5 holds filtering to
-      2^-8 of the footprint's range, which whole-code rounding breaks.
-    """
-    if srgb:
-        x = image.astype(np.float64) / float((1 << bits) - 1)
-        linear = np.where(x <= 0.04045, x / 12.92, ((x + 0.055) / 1.055) ** 2.4)
-        if image.shape[-1] in (2, 4):
-            linear[..., -1] = x[..., -1]  # alpha is linear
-        return np.ascontiguousarray(linear, np.float32).tobytes(), "f4"
-    widened = image.astype(np.uint16) * np.uint16(257) if image.dtype != np.uint16 else image
-    return np.ascontiguousarray(widened, np.uint16).tobytes(), "nu2"
-
-
-def mirror_axes(ref: TextureRef) -> tuple[float, float]:
-    """1 on the axes whose wrap mode is MIRRORED_REPEAT (textures.glsl sampleSlot), else 0."""
-    return (float(ref.texture.wrap_s == MIRRORED_REPEAT), float(ref.texture.wrap_t == MIRRORED_REPEAT))
-
-
-def _uv_transform(ref: TextureRef) -> bytes:
-    """KHR_texture_transform's lookup uv' = offset + R(−r) S uv (spec §3.4) as a GLSL mat3."""
-    return _mat4_bytes(np.eye(3) if ref.transform is None else ref.transform.matrix())
 
 
 class Renderer:
@@ -401,7 +291,7 @@ class Renderer:
                 continue
             self._bind_texture(program, f"u_Material_{slot}Texture", ref, srgb, unit)
             unit += 1
-            _set(program, f"u_Material_{slot}UVTransform", _uv_transform(ref))
+            _set(program, f"u_Material_{slot}UVTransform", uv_transform(ref))
             _set(program, f"u_Material_{slot}TexCoord", int(ref.texcoord))
         if material.normal_texture is not None:
             _set(program, "u_Material_normalScale", float(material.normal_texture.scale))
@@ -420,7 +310,7 @@ class Renderer:
                 r = 0.0 if transform is None else float(transform.rotation)
                 signs = (1.0, 1.0) if transform is None else tuple(
                     -1.0 if s < 0.0 else 1.0 for s in transform.scale)
-                _set(program, "u_ScratchedAniso_scratchUVTransform", _uv_transform(ref))
+                _set(program, "u_ScratchedAniso_scratchUVTransform", uv_transform(ref))
                 _set(program, "u_ScratchedAniso_scratchTexCoord", int(ref.texcoord))
                 _set(program, "u_ScratchedAniso_scratchScale", float(ref.scale))
                 _set(program, "u_ScratchedAniso_scratchRotation", (float(np.cos(r)), float(np.sin(r))))
@@ -432,36 +322,19 @@ class Renderer:
             if aniso.texture is not None and "u_Anisotropy_texture" in program:
                 self._bind_texture(program, "u_Anisotropy_texture", aniso.texture, False, unit)
                 unit += 1
-                _set(program, "u_Anisotropy_UVTransform", _uv_transform(aniso.texture))
+                _set(program, "u_Anisotropy_UVTransform", uv_transform(aniso.texture))
                 _set(program, "u_Anisotropy_texCoord", int(aniso.texture.texcoord))
 
     def _bind_lights(self, program, lights: list[Light]) -> None:
         if "u_Light_count" not in program:
             return
-        lights = lights[:MAX_LIGHTS]
-        types = np.zeros(MAX_LIGHTS, np.int32)
-        position = np.zeros((MAX_LIGHTS, 3), np.float32)
-        direction = np.zeros((MAX_LIGHTS, 3), np.float32)
-        color = np.zeros((MAX_LIGHTS, 3), np.float32)
-        ranges = np.zeros(MAX_LIGHTS, np.float32)
-        cone = np.zeros((MAX_LIGHTS, 2), np.float32)
-        for i, light in enumerate(lights):
-            types[i] = LIGHT_TYPES[light.type]
-            position[i] = light.position
-            direction[i] = light.direction
-            color[i] = np.asarray(light.color, np.float64) * light.intensity
-            ranges[i] = 0.0 if light.range is None else light.range
-            if light.type == "spot":
-                cos_outer, cos_inner = np.cos(light.outer_cone), np.cos(light.inner_cone)
-                scale = 1.0 / max(cos_inner - cos_outer, SPOT_MIN_COS_DIFFERENCE)
-                cone[i] = (scale, -cos_outer * scale)
-        _set(program, "u_Light_count", len(lights))
-        for name, array in (("u_Light_type", types), ("u_Light_position", position),
-                            ("u_Light_direction", direction), ("u_Light_color", color),
-                            ("u_Light_range", ranges), ("u_Light_cone", cone)):
-            if name in program:
-                uniform = program[name]
-                program[name].write(array[:max(uniform.array_length, 1)].tobytes())
+        for name, value in light_uniforms(lights).items():
+            if name not in program:
+                continue
+            if name == "u_Light_count":
+                program[name].value = value
+            else:
+                program[name].write(value[:max(program[name].array_length, 1)].tobytes())
 
     # drawing
 
@@ -506,7 +379,7 @@ class Renderer:
         if env is not None and settings.background:
             program = self.programs.get("background.vert", "background.frag", ())
             env.bind(program, ENVIRONMENT_UNIT, rotation, intensity)
-            _set(program, "u_Camera_inverseViewProjection", _mat4_bytes(np.linalg.inv(view.view_projection)))
+            _set(program, "u_Camera_inverseViewProjection", mat4_bytes(np.linalg.inv(view.view_projection)))
             if self._background_vao is None:
                 self._background_vao = ctx.vertex_array(program, [])
             ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
@@ -514,7 +387,7 @@ class Renderer:
 
         ctx.enable(moderngl.DEPTH_TEST)
         try:
-            view_projection = _mat4_bytes(view.view_projection)
+            view_projection = mat4_bytes(view.view_projection)
             eye = tuple(float(x) for x in view.eye)
             for instance in self.scene.instances:
                 material = self.scene.material_of(instance.primitive)
@@ -526,9 +399,9 @@ class Renderer:
                 _set(program, "u_Camera_eye", eye)
                 world = np.asarray(instance.world, dtype=np.float64)
                 det = float(np.linalg.det(world[:3, :3]))
-                _set(program, "u_Model_matrix", _mat4_bytes(world))
+                _set(program, "u_Model_matrix", mat4_bytes(world))
                 normal_matrix = np.linalg.inv(world[:3, :3]).T if det != 0.0 else np.eye(3)
-                _set(program, "u_Model_normalMatrix", _mat4_bytes(normal_matrix))
+                _set(program, "u_Model_normalMatrix", mat4_bytes(normal_matrix))
                 _set(program, "u_Model_handedness", -1.0 if det < 0.0 else 1.0)
                 self._bind_material(program, material)
                 self._bind_lights(program, self.scene.lights)

@@ -12,7 +12,7 @@
 // Every texture slot: the sampler, its KHR_texture_transform as a 3×3 matrix (identity when
 // absent), its TEXCOORD set and its MIRRORED_REPEAT axes (1 where mirrored; sampleSlot).
 #if defined(HAS_BASE_COLOR_MAP)
-uniform sampler2D u_Material_baseColorTexture;   // linear: renderer.py decodes sRGB on upload
+uniform sampler2D u_Material_baseColorTexture;   // linear: gpu_data.texture_payload decodes sRGB on upload
 uniform mat3 u_Material_baseColorUVTransform;
 uniform int u_Material_baseColorTexCoord;
 uniform vec2 u_Material_baseColorMirror;

@@ -397,3 +397,17 @@ def scratched_quad(folder: Path, *, delta: tuple[float, float] = (0.3, 0.0), scr
                    builder.node(light=light, name="sun")])
     folder = Path(folder)
     return builder.write_glb(folder / f"{name}.glb") if glb else builder.write_gltf(folder / f"{name}.gltf")
+
+
+#: The 2 × 2 RGBA base colour image of quad_builder (every channel distinct, alpha below 255).
+RGBA = np.array([[[200, 10, 20, 100], [0, 255, 128, 255]], [[1, 2, 3, 4], [5, 6, 7, 8]]], np.uint8)
+
+
+def quad_builder(*, material: dict | None = None, data: MeshData | None = None, **mesh) -> GltfBuilder:
+    """Accessors 0–4: POSITION, NORMAL, TANGENT, TEXCOORD_0, indices; material 0 with an RGBA base colour image."""
+    builder = GltfBuilder()
+    if material is None:
+        material = {"pbrMetallicRoughness": {"baseColorTexture": {"index": builder.texture(builder.image(RGBA))}}}
+    index = builder.material(**material)
+    builder.scene([builder.node(mesh=builder.mesh(data or quad(), material=index, **mesh))])
+    return builder

@@ -13,6 +13,7 @@ import pytest
 
 from burnish.conformance.model.warp import unwarp_smooth_exact
 from burnish.viewer import tradeoff
+from burnish.viewer.tradeoff import measure
 from burnish.viewer.programs import ProgramCache, ShadingOptions, SHADER_DIR, material_defines
 
 from .conftest import TEST_SHADERS
@@ -23,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_pareto_front_keeps_exactly_the_undominated_points():
     points = [(1.0, 0.5), (2.0, 0.2), (3.0, 0.3), (4.0, 0.1), (2.5, 0.2), (0.5, 0.9)]
-    front = tradeoff.pareto_front(points)
+    front = measure.pareto_front(points)
     assert front == [5, 0, 1, 3]
     for i, (t, e) in enumerate(points):
         dominated = any(t2 <= t and e2 <= e and (t2, e2) != (t, e) for t2, e2 in points)
@@ -135,7 +136,7 @@ def _sample_assets():
 def test_pyrender_renders_every_sample_fallback():
     """pyrender-maintained (EGL, in a child process) draws every sample's core fallback at 32 × 24
     without error: finite 8-bit colour of the right shape, and some geometry in view (depth > 0)."""
-    from burnish.viewer import pyrender_anchor
+    from burnish.viewer.tradeoff import pyrender_anchor
 
     jobs = [{"name": p.stem, "asset": str(p), "camera": 0, "size": [32, 24]} for p in _sample_assets()]
     assert len(jobs) >= 20

@@ -2,7 +2,7 @@
 
 Frames (frame.glsl), GGX parameters (anisotropy.glsl), the KHR_texture_transform matrix the
 renderer hands its shaders, bilinear filtering and the three wrap modes of the textures the
-renderer uploads (textures.glsl sampleSlot, renderer.texture_payload), the scratch and anisotropy
+renderer uploads (textures.glsl sampleSlot, gpu_data.texture_payload), the scratch and anisotropy
 lookups end to end, and the eq. (19) / (22) threshold probes (texels.glsl). The pass is the one of
 test_vectors.py (tests/shaders/vectors.frag). Bounds, per output value q:
 
@@ -26,7 +26,7 @@ from burnish.conformance.model.texels import clamp_delta, delta_from_normal, rot
 from burnish.conformance.testvectors import VECTORS_PATH, image_values
 from burnish.scene.model import Texture, TextureRef, TextureTransform
 from burnish.viewer.programs import SHADER_DIR, ProgramCache
-from burnish.viewer.renderer import _uv_transform, texture_payload
+from burnish.viewer.gpu_data import texture_payload, uv_transform
 
 from .conftest import TEST_SHADERS
 from .test_vectors import RTOL, check, run_pass, sensitivity
@@ -78,13 +78,13 @@ def _footprint_range(values, uv, wrap_s, wrap_t):
 
 
 def _matrix_rows(transforms):
-    """(3, n, 4) float32 rows: the columns of renderer._uv_transform for each case's transform."""
+    """(3, n, 4) float32 rows: the columns of gpu_data.uv_transform for each case's transform."""
     rows = np.zeros((3, len(transforms), 4), np.float32)
     for i, t in enumerate(transforms):
         ref = TextureRef(texture=Texture(image=np.zeros((1, 1, 3), np.uint8)),
                          transform=None if t is None else TextureTransform(tuple(t["offset"]), t["rotation"],
                                                                            tuple(t["scale"])))
-        columns = np.frombuffer(_uv_transform(ref), np.float32).reshape(3, 3)
+        columns = np.frombuffer(uv_transform(ref), np.float32).reshape(3, 3)
         rows[:, i, :3] = columns
     return rows
 
@@ -212,7 +212,7 @@ def test_unorm8_upload_fails_the_filtering_bound_on_llvmpipe(ctx, programs, vect
     """The 8-bit images uploaded as UNORM8 (the viewer before issue 12 item 9) fail §6.5's bound.
 
     llvmpipe rounds filtered UNORM8 results to whole codes (DESIGN §9); this is why
-    renderer.texture_payload widens 8-bit linear data to 16 bits. If a driver filters UNORM8
+    gpu_data.texture_payload widens 8-bit linear data to 16 bits. If a driver filters UNORM8
     exactly, this test fails and the widening can be reconsidered.
     """
     def unorm8(image, bits, srgb):

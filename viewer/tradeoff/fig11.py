@@ -4,7 +4,7 @@ Ashikhmin–Shirley and Ward, relative to Gouraud shading of the same scene.
 The scene is ``burnish bench viewer``'s (viewer/demo.py): a unit sphere filling the frame, AS
 (e_x, e_y) = (20, 400) with the 512² directional scratch map tiled 4×2 (smooth deformation), one
 directional light, no environment; the Ward column re-materials it with α = √(2/(e + 2))
-(tradeoff.rematerial). Gouraud (gouraud.vert) lights each vertex once with the undeformed lobe of
+(scenes.rematerial). Gouraud (gouraud.vert) lights each vertex once with the undeformed lobe of
 the same distribution and interpolates. All eight programs are timed interleaved (one frame of
 each per round after a warm-up round), wall clock around draw + glFinish.
 
@@ -29,10 +29,10 @@ PAPER = {"claim": "MDF deformation is just slightly more expensive than normal m
 
 def measure(size: int = 512, frames: int = 10) -> dict:
     """Frame times (ms) per (distribution, technique) and their ratios to Gouraud."""
-    from . import demo
-    from .camera import scene_view
-    from .renderer import Renderer, RenderSettings, headless_context
-    from .tradeoff import rematerial
+    from .. import demo
+    from ..camera import scene_view
+    from ..renderer import Renderer, RenderSettings, headless_context
+    from .scenes import rematerial
 
     ctx = headless_context()
     setups = {}

@@ -8,7 +8,7 @@ render one sample per pixel and are timed the same way: draw + read back (pyrend
 ``OffscreenRenderer.render`` always reads back; burnish's ``Renderer.render``), frames
 interleaved per renderer after a warm-up frame.
 
-pyrender runs in a child process (``python -m burnish.viewer.pyrender_anchor``) with
+pyrender runs in a child process (``python -m burnish.viewer.tradeoff.pyrender_anchor``) with
 ``PYOPENGL_PLATFORM=egl`` set before it is imported: its EGL context and moderngl's must not
 share a thread. The image difference is taken on display values (pyrender writes 8-bit,
 gamma 2.2 encoded colour; burnish's linear radiance is clipped to [0, 1] and encoded the same way):
@@ -152,7 +152,7 @@ def run_pyrender(jobs: list[dict], frames: int, timeout: float = 600.0) -> tuple
         images_path = str(Path(tmp) / "images.npz")
         env = dict(os.environ, PYOPENGL_PLATFORM="egl")
         spec = json.dumps({"jobs": jobs, "frames": frames, "images": images_path})
-        proc = subprocess.run([sys.executable, "-m", "burnish.viewer.pyrender_anchor"], input=spec, text=True,
+        proc = subprocess.run([sys.executable, "-m", "burnish.viewer.tradeoff.pyrender_anchor"], input=spec, text=True,
                               capture_output=True, env=env, timeout=timeout)
         if proc.returncode != 0:
             raise RuntimeError(f"pyrender child failed (exit {proc.returncode}):\n{proc.stderr[-4000:]}")
@@ -170,8 +170,8 @@ def measure(specs, quick: bool = False, frames: int = 5) -> dict:
     """Frame times and image differences of pyrender vs burnish's core path, per tradeoff scene."""
     from burnish.conformance.runner.cases import CASES_DIR, load_case
 
-    from .camera import choose_view
-    from .renderer import Renderer, RenderSettings, headless_context
+    from ..camera import choose_view
+    from ..renderer import Renderer, RenderSettings, headless_context
 
     ctx = headless_context()
     jobs, burnish = [], {}

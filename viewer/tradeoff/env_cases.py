@@ -5,7 +5,7 @@ Each case is rendered at half its size (a quarter of the pixels, ≤ 2 × 2 rays
 float64 reference of every case at full size takes hours on 2 vCPUs) by the CPU reference
 renderer with :data:`REFERENCE_SPP` samples per pixel and two seeds (their mean is the
 reference; seed A against it is the reference's own noise), and by the viewer with its default
-RenderSettings. Printed per case: mean FLIP, the lobe energy error (tradeoff.lobe_mask), the
+RenderSettings. Printed per case: mean FLIP, the lobe energy error (measure.lobe_mask), the
 reference noise on both, and the median frame time (wall clock around draw + glFinish). The
 issue's targets: FLIP ≤ 0.02, |energy| ≤ 1 %.
 """
@@ -20,6 +20,9 @@ import time
 from pathlib import Path
 
 from burnish.errors import UsageError
+
+from .measure import errors, lobe_mask, reference_images
+from .scenes import prepare
 
 REFERENCE_SPP = 4096
 FLIP_TARGET = 0.02
@@ -54,9 +57,8 @@ def run(args: argparse.Namespace) -> int:
 
     from burnish.conformance.runner.cases import load_cases
 
-    from . import tradeoff
-    from .camera import choose_view
-    from .renderer import Renderer, RenderSettings, headless_context
+    from ..camera import choose_view
+    from ..renderer import Renderer, RenderSettings, headless_context
 
     cases = [c for c in load_cases(args.cases, twins=False) if c.monte_carlo]
     if not cases:
@@ -68,11 +70,11 @@ def run(args: argparse.Namespace) -> int:
           f"{overrides or 'defaults'}; reference {args.spp} spp x 2 seeds, half size")
     print(f"{'case':<44}{'FLIP':>8}{'energy':>9}{'noise F':>9}{'noise E':>9}{'ms':>8}")
     for case in cases:
-        prepared = tradeoff.prepare(case, False)
-        a, b, coverage, _ = tradeoff.reference_images(case, prepared, args.spp, args.out / "references",
+        prepared = prepare(case, False)
+        a, b, coverage, _ = reference_images(case, prepared, args.spp, args.out / "references",
                                                       "normative", 2, False)
         reference = 0.5 * (a + b)
-        mask = tradeoff.lobe_mask(reference, coverage)
+        mask = lobe_mask(reference, coverage)
         renderer = Renderer(ctx, prepared.scene)
         width, height = prepared.size
         view = choose_view(prepared.scene, width / height, prepared.camera)
@@ -86,8 +88,8 @@ def run(args: argparse.Namespace) -> int:
             ctx.finish()
             times.append(1e3 * (time.perf_counter() - start))
         renderer.release()
-        e = tradeoff.errors(reference, image, mask)
-        noise = tradeoff.errors(reference, a, mask)
+        e = errors(reference, image, mask)
+        noise = errors(reference, a, mask)
         row = {"case": case.id, "flip": e["flip"], "energy": e["energy"], "rel_l1": e["rel_l1"],
                "noise_flip": noise["flip"], "noise_energy": noise["energy"], "time_ms": statistics.median(times),
                "samples": settings.samples, "lod_bias": settings.lod_bias}
