@@ -115,11 +115,29 @@ def solid_angle_mipmaps(image: np.ndarray) -> list[np.ndarray]:
     return levels
 
 
+def bilinear_footprint_max(values: np.ndarray) -> np.ndarray:
+    """The maximum over each texel's 3 × 3 neighbourhood of an (H, W) image, wrapping in u (the
+    map's REPEAT) and clamping in v (CLAMP_TO_EDGE at the poles): every texel whose bilinear
+    footprint reaches into a cell."""
+    across = np.maximum(values, np.maximum(np.roll(values, 1, axis=1), np.roll(values, -1, axis=1)))
+    above = np.concatenate((across[:1], across[:-1]), axis=0)
+    below = np.concatenate((across[1:], across[-1:]), axis=0)
+    return np.maximum(across, np.maximum(above, below))
+
+
 def sampling_tables(image: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Tables for importance sampling the map (USE_IBL_MIS in ibl.glsl): texel (i, j) is drawn with
     probability P ∝ Y(i, j) Ω(j) (Rec. 709 luminance times the row's solid angle
     Ω(j) = (cos θ_j − cos θ_{j+1}) 2π/W), then φ and cos θ uniformly inside it, so the density per
     solid angle is P/Ω(j), constant within the texel (PBRT 4th ed. §12.5 builds the same kind).
+
+    Y is the largest luminance of the texel's 3 × 3 neighbourhood (bilinear_footprint_max): the
+    lookups are bilinear, so a bright texel's radiance reaches half a texel into each neighbour,
+    and with the texel's own Y the brightest neighbour of a cell on studio.exr is up to 2.5·10⁵
+    times brighter than the cell (99.9th percentile: 143), so the map's density there is far below
+    the radiance the lookups return and only the lobe's samples find that light (variance, not
+    bias: the MIS weights stay exact). The CPU reference renderer dilates the same way
+    (conformance/reference/environment.py), so both estimators place their map samples alike.
 
     Returns the marginal CDF over rows (H,), the conditional CDF of each row (H, W) and the density
     per solid angle (H, W), all float32. A black map gives the uniform sphere (1/4π).
@@ -127,7 +145,8 @@ def sampling_tables(image: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarr
     height, width = image.shape[:2]
     cos_edges = np.cos(np.pi * np.arange(height + 1) / height)
     omega = (cos_edges[:-1] - cos_edges[1:]) * (2.0 * np.pi / width)            # (H,)
-    weight = np.maximum(np.asarray(image, np.float64)[..., :3] @ LUMINANCE, 0.0) * omega[:, None]
+    luminance = np.maximum(np.asarray(image, np.float64)[..., :3] @ LUMINANCE, 0.0)
+    weight = bilinear_footprint_max(luminance) * omega[:, None]
     total = float(weight.sum())
     if not (total > 0.0 and np.isfinite(total)):
         weight = np.broadcast_to(omega[:, None], (height, width)).copy()

@@ -41,6 +41,38 @@ vec2 hammersley(int i, int n)
     return vec2(radical, (float(i) + 0.5) / float(n));
 }
 
+#if defined(USE_IBL_MIS)
+// PCG2D (Jarzynski & Olano 2020, "Hash Functions for GPU Rendering", JCGT 9(3)): two 32-bit
+// hashes of two 32-bit inputs, good enough to decorrelate neighbouring pixels.
+uvec2 pcg2d(uvec2 v)
+{
+    v = v * 1664525u + 1013904223u;
+    v.x += v.y * 1664525u;
+    v.y += v.x * 1664525u;
+    v = v ^ (v >> 16u);
+    v.x += v.y * 1664525u;
+    v.y += v.x * 1664525u;
+    return v ^ (v >> 16u);
+}
+
+// The top 24 bits of a hash as a float in [0, 1).
+vec2 unitFloats(uvec2 bits)
+{
+    return vec2(bits >> 8u) * (1.0 / 16777216.0);
+}
+
+// Cranley–Patterson rotation (Cranley & Patterson 1976) of the Hammersley set: the point set
+// shifted by a per-pixel offset modulo 1. Every pixel keeps a low-discrepancy set, but the sets
+// of neighbouring pixels differ, so the quadrature error of a sharp lobe or a small light no
+// longer repeats across the image (bands, a bias that supersampling cannot average) and becomes
+// noise of zero mean. The offset is a hash of the framebuffer pixel: the same inputs still give
+// the same image.
+vec2 rotatedHammersley(int i, int n, vec2 offset)
+{
+    return fract(hammersley(i, n) + offset);
+}
+#endif
+
 // Specular radiance toward v: (1/N) Σ L(l) f_s(l, v) NoL / pdf(l), pdf(l) = pdf(h)/(4 VoH),
 // with l = reflect(−v, h) for h from sampleLobe. tbn takes tangent-frame vectors to world.
 vec3 specularIBL(vec3 v, SurfaceParams s, mat3 tbn)
@@ -77,8 +109,11 @@ vec3 specularIBLMIS(vec3 v, SurfaceParams s, mat3 tbn)
     int ne = max(n - nl, 1);
     vec3 sum = vec3(0.0);
     if (!(shadingCosine(v, s) > 0.0)) return sum;
+    uvec2 pixelHash = pcg2d(uvec2(gl_FragCoord.xy));
+    vec2 lobeOffset = unitFloats(pixelHash);
+    vec2 mapOffset = unitFloats(pcg2d(pixelHash));
     for (int i = 0; i < nl; ++i) {
-        vec4 hp = sampleLobe(hammersley(i, nl), s);
+        vec4 hp = sampleLobe(rotatedHammersley(i, nl, lobeOffset), s);
         if (!(hp.w > 0.0)) continue;
         float VoH = dot(v, hp.xyz);
         if (!(VoH > 0.0)) continue;
@@ -91,7 +126,7 @@ vec3 specularIBLMIS(vec3 v, SurfaceParams s, mat3 tbn)
         sum += environmentRadiance(lWorld, 0.0) * BRDF_specular(l, v, hp.xyz, s) * (NoL / weight);
     }
     for (int i = 0; i < ne; ++i) {
-        vec4 dp = sampleEnvironment(hammersley(i, ne));
+        vec4 dp = sampleEnvironment(rotatedHammersley(i, ne, mapOffset));
         if (!(dp.w > 0.0)) continue;
         vec3 l = dp.xyz * tbn;  // world → tangent frame
         float NoL = incidentCosine(l, s);

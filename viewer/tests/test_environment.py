@@ -8,7 +8,7 @@ import pytest
 from burnish.conformance.model.brdf import brdf
 from burnish.scene.model import Environment, Instance, Material, Scene
 from burnish.viewer.camera import View, look_at, perspective
-from burnish.viewer.environment import equirect_directions, irradiance_sh, sh_basis
+from burnish.viewer.environment import equirect_directions, irradiance_sh, sampling_tables, sh_basis
 from burnish.viewer.renderer import Renderer, RenderSettings
 
 from . import flat_quad as quad
@@ -119,3 +119,21 @@ def test_environment_orientation_background_and_reflection(ctx):
                 "the reflection must be centred"
             assert image[0, 0, 0] < 0.1 * centre[degrees]
     assert centre[90.0] > 5.0 and centre[0.0] < 0.5, centre
+
+
+@pytest.mark.parametrize("column", [5, 0], ids=["inside", "on-the-u-seam"])
+def test_map_sampling_density_covers_the_bilinear_footprint_of_a_bright_texel(column):
+    """One texel 10⁶ × brighter than a 16 × 8 map: bilinear lookups spread it half a texel into each
+    neighbour, so the map sampler's density (per solid angle) in all 3 × 3 cells around it must be
+    the bright texel's (u wraps: at column 0 the neighbours are columns 15 and 1), and 10⁶ × lower
+    elsewhere. With each texel's own luminance the neighbours got the dim density, and only the
+    lobe's samples found the bright radiance there."""
+    image = np.full((8, 16, 3), 1e-3)
+    image[3, column] = 1e3
+    _, _, density = sampling_tables(image)
+    rows, cols = np.arange(2, 5)[:, None], np.array([column - 1, column, column + 1])[None, :] % 16
+    bright = density[rows, cols]
+    assert np.allclose(bright, density[3, column], rtol=1e-6)
+    rest = np.ones(density.shape, bool)
+    rest[rows, cols] = False
+    assert np.allclose(density[rest] * 1e6, density[3, column], rtol=1e-5)
