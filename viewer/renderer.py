@@ -3,7 +3,8 @@
 Every instance is drawn with the program of its material's define set (programs.py), lit by the
 scene's KHR_lights_punctual lights and, optionally, an equirect environment (environment.py).
 Output is linear radiance with alpha = coverage (1 on geometry, 0 on the background), row 0 at
-the top. The same inputs give the same pixels: no time, no random numbers, a fixed sample set.
+the top. The same inputs give the same pixels: no time and no random state (the environment's
+sample sets are fixed per pixel, shifted by a hash of the pixel's position: ibl.glsl).
 
 Example
 -------

@@ -7,8 +7,9 @@ reference's stratum centres, so both renderers evaluate the same sub-pixel point
 
 from __future__ import annotations
 
-#: Environment samples per shading point when a case does not say (the viewer's filtered
-#: importance sampling; more samples lower its bias on sharp lobes in bright environments).
+#: Environment samples per shading point when a case does not say. Every environment case says
+#: 512, the viewer's default (burnish.viewer.renderer.DEFAULT_ENV_SAMPLES, multiple importance
+#: sampling of lobe and map).
 DEFAULT_SAMPLES = 256
 
 

@@ -41,12 +41,11 @@ def test_planted_bug_fails_a_punctual_case(mutant):
 #:   Schlick's rise adds at most (1 − F0)(1 − VoH)⁵ ≈ 4 % even at the grazing view of
 #:   hard-grazing-camera-outdoor-env-only (which it passes), below the 5 % estimator latitude; a
 #:   case with a dielectric or a dark metal (issue 12 item 8, the coverage matrix) would prove it.
-#: - lod-off-by-one blurs only sharp reflections of small bright sources (the sun, the studio's
-#:   lamp); the smooth sky of the cases the viewer passes hides it. On exponent-grid-outdoor it
-#:   fails 11.9 % of the interior pixels against the correct viewer's 4.47 %, but the viewer itself
-#:   fails that case (VIEWER_ENVIRONMENT_BIAS, issue 14).
+#: - lod-off-by-one changes filtered importance sampling only; the viewer's default environment
+#:   path since issue 14 is multiple importance sampling with level-0 lookups (no LOD), so the
+#:   cases, all rendered at the default, cannot see it.
 ENVIRONMENT_PROOF_BLOCKED = {
-    "lod-off-by-one": "blocked by the viewer's environment bias (issue 14)",
+    "lod-off-by-one": "the default environment path (MIS, level 0) has no LOD (issue 14)",
     "dropped-clamp": "blocked by the viewer's environment bias (issue 14)",
     "missing-fresnel": "needs a low-F0 material under environment light only (issue 12 item 8)",
 }

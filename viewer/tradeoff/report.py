@@ -93,7 +93,22 @@ def plot_main(payload: dict, folder: Path) -> list[Path]:
     fig.savefig(paths[0], dpi=80)
     fig.savefig(paths[1])
     plt.close(fig)
+    _to_palette(paths[0])
     return paths
+
+
+#: Colours of the palette PNG of the main plot (the README shows it): a dozen marker colours and
+#: the antialiased edges of text, lines and markers fit; the RGBA PNG of the same plot is 2–3× larger.
+PLOT_PALETTE_COLOURS = 128
+
+
+def _to_palette(path: Path) -> None:
+    """Rewrite an RGBA PNG as an optimized palette PNG (Pillow, which matplotlib depends on)."""
+    from PIL import Image
+
+    with Image.open(path) as image:
+        palette = image.convert("RGB").quantize(colors=PLOT_PALETTE_COLOURS)
+    palette.save(path, optimize=True)
 
 
 def plot_scene(scene: dict, folder: Path) -> list[Path]:
