@@ -1,4 +1,4 @@
-"""``burnish material`` and ``burnish tangents`` (tools/material_edit.py, tools/mesh_import.py).
+"""``burnish material`` and ``burnish tangents`` (tools/material/).
 
 Each test names the asset it edits and what must hold afterwards: the rest of the asset byte for
 byte, the texture scale a density asks for on a mesh of known size, the eq. (29) fallback from the
@@ -17,9 +17,10 @@ import pytest
 from burnish import cli
 from burnish.conformance.model.brdf import fallback_roughness
 from burnish.errors import UsageError
-from burnish.tools import material_edit
-from burnish.tools.gltf_asset import Asset
-from burnish.tools.validate import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM, validate_path
+from burnish.tools.material import edit as material_edit
+from burnish.tools.material.asset import Asset
+from burnish.tools.validate.check import validate_path
+from burnish.tools.validate.report import EXTENSION, KHR_MATERIALS_ANISOTROPY, KHR_TEXTURE_TRANSFORM
 
 ROOT = Path(__file__).resolve().parents[2]
 LAMP = ROOT / "samples" / "khr-anisotropy-scratches.glb"
