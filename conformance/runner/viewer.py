@@ -14,29 +14,28 @@ DEFAULT_SAMPLES = 256
 
 
 #: Environment cases the unmodified viewer fails under the budget, with the interior fail share
-#: measured (viewer samples of the case file, the stored references; budget limit 0.5 %). The
-#: cause is the viewer's filtered importance sampling: its prefiltered lookups spread a small, very
-#: bright source (the studio's, the outdoor sun) into neighbouring directions, so the failing pixels
-#: are too bright (median ×1.5–2 in the studio's dark regions, ×1.1–1.4 around reflections of the
-#: sun); quadrupling the samples to 2048 lowers fig15-close-up-cam1-studio from 13.6 % to 4.8 % only. Issue 14 (environment-lighting accuracy) removes the bias; the
-#: route test (conformance/tests/test_conform_route.py) fails when one of these starts to pass, so
-#: the list cannot go stale. Not a tolerance: the budget stays as stated, and these cases count as
-#: failed in every report.
+#: measured (the viewer at its default, multiple importance sampling of lobe and map with 512
+#: samples; the stored references; budget limit 0.5 %). Before issue 14 the viewer's filtered
+#: importance sampling failed 14 of the 21 cases (it spread the studio lamp and the outdoor sun
+#: into neighbouring directions); these six remain, all under the 19-stop studio map, and the
+#: evidence points at the stored references rather than the viewer: the failing pixels are
+#: isolated, dark (luminance 0.002–0.01) and 2–3× brighter in the viewer than in the reference,
+#: whose 128 samples per pixel rarely find the lamp through a sharp lobe's tail (heavy-tailed
+#: noise that its variance estimate, and hence the 4σ test, does not see). Measured on
+#: fig15-close-up-cam1-studio against a 1024-sample render of the same case (seed 777): at the
+#: failing pixels the stored reference is 0.55× it (median), the viewer 1.02×; judged against it
+#: with the case's own budget the viewer fails 0.04 % of the interior pixels and the stored
+#: reference 1.6 %. Not a tolerance: the budget stays as stated, the references are not
+#: regenerated to make these pass, and these cases count as failed in every report. The route test
+#: (conformance/tests/test_conform_route.py) fails when one of them starts to pass, so the list
+#: cannot go stale.
 VIEWER_ENVIRONMENT_BIAS = {
-    "deformation-modes-scale-outdoor-env-only": 0.0176,
-    "deformation-modes-scale-studio": 0.0673,
-    "distributions-matched-studio": 0.0727,
-    "exponent-grid-outdoor": 0.0447,
-    "fig03-exponents-studio": 0.0566,
-    "fig13-as-object-studio": 0.0216,
-    "fig14-ward-object-studio": 0.0189,
-    "fig15-close-up-cam1-studio": 0.1742,
-    "fig15-close-up-cam2-studio-rot90": 0.0673,
-    "hard-delta-near-clamp-outdoor-env-only": 0.0497,
-    "hard-exponents-extreme-studio": 0.0118,
-    "hard-grazing-camera-studio": 0.0615,
-    "khr-anisotropy-scratches-outdoor": 0.0128,
-    "khr-anisotropy-scratches-outdoor-env-only": 0.0051,
+    "fig03-exponents-studio": 0.0067,
+    "fig13-as-object-studio": 0.0056,
+    "fig14-ward-object-studio": 0.0053,
+    "fig15-close-up-cam1-studio": 0.0211,
+    "fig15-close-up-cam2-studio-rot90": 0.0122,
+    "hard-grazing-camera-studio": 0.0155,
 }
 
 #: Texture filtering of :func:`render_case`: the contract's (§6.5), or trilinear mipmapping as a

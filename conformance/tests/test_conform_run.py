@@ -34,9 +34,9 @@ def test_planted_bug_fails_a_punctual_case(mutant):
 #: Bugs that change environment shading but that no environment-only case proves yet. Strict
 #: xfail: the test errors as soon as the proof goes through, so an entry cannot outlive its cause.
 #: - dropped-clamp matters only where |Δ| reaches the clamp, i.e. in
-#:   hard-delta-near-clamp-outdoor-env-only, and there the mutant fails 4.87 % of the interior
-#:   pixels against the correct viewer's 4.97 %: the viewer's own bias (VIEWER_ENVIRONMENT_BIAS,
-#:   issue 14) hides it.
+#:   hard-delta-near-clamp-outdoor-env-only; the viewer passes that case since issue 14 (0.016 %
+#:   of the interior failing), and so does the mutant (measured at the viewer's default): under
+#:   the environment budget this case does not tell a clamped Δ from an unclamped one.
 #: - missing-fresnel: every sample is a metal with a grey or white base colour (F0 ≥ 0.9), so
 #:   Schlick's rise adds at most (1 − F0)(1 − VoH)⁵ ≈ 4 % even at the grazing view of
 #:   hard-grazing-camera-outdoor-env-only (which it passes), below the 5 % estimator latitude; a
@@ -46,7 +46,7 @@ def test_planted_bug_fails_a_punctual_case(mutant):
 #:   cases, all rendered at the default, cannot see it.
 ENVIRONMENT_PROOF_BLOCKED = {
     "lod-off-by-one": "the default environment path (MIS, level 0) has no LOD (issue 14)",
-    "dropped-clamp": "blocked by the viewer's environment bias (issue 14)",
+    "dropped-clamp": "hard-delta-near-clamp-outdoor-env-only does not show the clamp (passes with the mutant)",
     "missing-fresnel": "needs a low-F0 material under environment light only (issue 12 item 8)",
 }
 
