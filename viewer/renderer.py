@@ -57,7 +57,7 @@ class RenderSettings:
     width, height : output size in pixels.
     technique : "mdf" (spec), "normal-map" (paper's naive baseline) or "none" (no scratches).
     deformation : None, or a mode overriding every extension material's ``deformation``.
-    samples : environment samples per shading point (filtered importance sampling).
+    samples : environment samples per shading point (under "mis": half of the lobe, half of the map).
     supersample : render at k× the size and box-filter down (anti-aliasing), 1 = off.
     use_environment : light with the environment (the renderer's or the scene's) if there is one.
     env_rotation : radians about +Y, None = the environment's own.

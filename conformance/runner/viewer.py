@@ -21,11 +21,12 @@ DEFAULT_SAMPLES = 256
 #: evidence points at the stored references rather than the viewer: the failing pixels are
 #: isolated, dark (luminance 0.002–0.01) and 2–3× brighter in the viewer than in the reference,
 #: whose 128 samples per pixel rarely find the lamp through a sharp lobe's tail (heavy-tailed
-#: noise that its variance estimate, and hence the 4σ test, does not see). Measured on
-#: fig15-close-up-cam1-studio against a 1024-sample render of the same case (seed 777): at the
-#: failing pixels the stored reference is 0.55× it (median), the viewer 1.02×; judged against it
-#: with the case's own budget the viewer fails 0.04 % of the interior pixels and the stored
-#: reference 1.6 %. Not a tolerance: the budget stays as stated, the references are not
+#: noise that its variance estimate, and hence the 4σ test, does not see). Measured against
+#: 1024-sample renders of the same cases by the CPU reference renderer (viewer / stored reference
+#: at the failing pixels, median; interior fail share against the 1024-sample render with the
+#: case's own budget, viewer / stored reference): fig15-close-up-cam1-studio 1.02 / 0.55,
+#: 0.04 % / 1.6 %; fig13-as-object-studio 1.06 / 0.50, 0.17 % / 2.3 %;
+#: hard-grazing-camera-studio 1.10 / 0.39, 0.28 % / 1.5 %. Not a tolerance: the budget stays as stated, the references are not
 #: regenerated to make these pass, and these cases count as failed in every report. The route test
 #: (conformance/tests/test_conform_route.py) fails when one of them starts to pass, so the list
 #: cannot go stale.
