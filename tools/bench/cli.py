@@ -55,7 +55,7 @@ def _add_scratches(sub) -> None:
 def _run_scratches(args: argparse.Namespace) -> int:
     from burnish.errors import UsageError
 
-    from burnish.tools import png
+    from burnish import png
     from burnish.tools.scratches import generator as scratches
 
     if args.repeat < 1:
@@ -110,7 +110,7 @@ def _add_envcases(sub) -> None:
 
 
 def _add_fuzz(sub) -> None:
-    from burnish.tools.fuzz_cli import add
+    from burnish.tools.fuzz.cli import add
 
     add(sub)
 

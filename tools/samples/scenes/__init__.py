@@ -1,4 +1,4 @@
-"""The samples themselves, one module per group: paper figures, feature matrices, hard cases, invalid assets.
+"""The samples themselves, one module per group: paper figures, feature matrices, input coverage, hard cases, invalid assets.
 
 May import the samples room's kit (catalog's types, geometry, materials, scene_kit, textures, gltf_writer).
 """
@@ -9,10 +9,10 @@ from burnish.tools.samples.catalog import InvalidSample, Sample
 
 
 def all_samples() -> list[Sample]:
-    """Every valid sample, in the order of the README: paper figures, feature matrices, hard cases."""
-    from . import features, hard, paper
+    """Every valid sample, in the order of the README: paper figures, feature matrices, input coverage, hard cases."""
+    from . import coverage, features, hard, paper
 
-    return [*paper.SAMPLES, *features.SAMPLES, *hard.SAMPLES]
+    return [*paper.SAMPLES, *features.SAMPLES, *coverage.SAMPLES, *hard.SAMPLES]
 
 
 def all_invalid() -> list[InvalidSample]:

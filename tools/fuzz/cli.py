@@ -31,7 +31,7 @@ examples:
 
 
 def add(sub) -> None:
-    from .fuzz import DEFAULT_TIME_LIMIT_S, TARGETS
+    from . import DEFAULT_TIME_LIMIT_S, TARGETS
 
     parser = sub.add_parser("fuzz", help="fuzz the glTF/USD readers, validator and converters",
                             description=DESCRIPTION, epilog=EPILOG,
@@ -54,7 +54,7 @@ def add(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     from burnish.errors import CheckFailed, UsageError
 
-    from .fuzz import TARGETS, Workspace, check_one, fuzz, read_regression
+    from . import TARGETS, Workspace, check_one, fuzz, read_regression
 
     if args.replay is not None:
         folders = [args.replay] if (args.replay / "finding.json").is_file() else \
