@@ -3,7 +3,8 @@
 Every instance is drawn with the program of its material's define set (programs.py), lit by the
 scene's KHR_lights_punctual lights and, optionally, an equirect environment (environment.py).
 Output is linear radiance with alpha = coverage (1 on geometry, 0 on the background), row 0 at
-the top. The same inputs give the same pixels: no time, no random numbers, a fixed sample set.
+the top. The same inputs give the same pixels: no time and no random state (the environment's
+sample sets are fixed per pixel, shifted by a hash of the pixel's position: ibl.glsl).
 
 Example
 -------
@@ -19,31 +20,34 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from burnish.scene.model import (MIRRORED_REPEAT, REPEAT, Environment, Light, Material,
+from burnish.scene.model import (REPEAT, Environment, Light, Material,
                                  Primitive, Scene, TextureRef)
 
 from .camera import View
 from .environment import GpuEnvironment
-from .programs import TECHNIQUES, ProgramCache, ShadingOptions, material_defines
+from .gpu_data import (MAX_LIGHTS, VERTEX_ATTRIBUTES, VERTEX_FORMAT, light_uniforms, mat4_bytes, mirror_axes,
+                       texture_payload, uv_transform, vertex_data)
+from .programs import TECHNIQUES, ProgramCache, ShadingOptions, gouraud_defines, material_defines
 
 # GL enums used with moderngl (same values as glTF's sampler enums).
 GL_NEAREST, GL_LINEAR = 0x2600, 0x2601
 GL_LINEAR_MIPMAP_LINEAR = 0x2703
 GL_MIPMAP_FILTERS = (0x2700, 0x2701, 0x2702, 0x2703)
 
-#: Must match MAX_LIGHTS in shaders/punctual.glsl.
-MAX_LIGHTS = 8
-LIGHT_TYPES = {"directional": 0, "point": 1, "spot": 2}
-#: KHR_lights_punctual's guard on the spot cone's cosine difference.
-SPOT_MIN_COS_DIFFERENCE = 0.001
 #: Largest supersampling factor: 8× of a 2048² image is already 16384², llvmpipe's limit.
 MAX_SUPERSAMPLE = 8
 #: Texture unit of the environment map; material textures take the units after it.
 ENVIRONMENT_UNIT = 0
-
-#: The floats of one vertex: position 3, normal 3, tangent 4, texcoord0 2, texcoord1 2.
-VERTEX_FORMAT = "3f 3f 4f 2f 2f"
-VERTEX_ATTRIBUTES = ("a_position", "a_normal", "a_tangent", "a_texcoord0", "a_texcoord1")
+#: The default environment setting (RenderSettings.samples, .ibl_sampling, .lod_bias), chosen from
+#: the Pareto front of `burnish bench tradeoff` (README, "Speed against error"): multiple
+#: importance sampling of lobe and map with 512 samples; filtered importance sampling, with the
+#: solid-angle mip chain, is unbiased only for lobes wider than the map's features (+20 % energy
+#: on e = (300, 3000) near the studio map's lights at 128 samples) and keeps the footprint of its
+#: sample (bias 0) when chosen.
+DEFAULT_ENV_SAMPLES = 512
+DEFAULT_IBL_SAMPLING = "mis"
+DEFAULT_LOD_BIAS = 0.0
+SHADINGS = ("pixel", "gouraud")
 
 
 @dataclass(frozen=True)
@@ -53,7 +57,7 @@ class RenderSettings:
     width, height : output size in pixels.
     technique : "mdf" (spec), "normal-map" (paper's naive baseline) or "none" (no scratches).
     deformation : None, or a mode overriding every extension material's ``deformation``.
-    samples : environment samples per shading point (filtered importance sampling).
+    samples : environment samples per shading point (under "mis": half of the lobe, half of the map).
     supersample : render at k× the size and box-filter down (anti-aliasing), 1 = off.
     use_environment : light with the environment (the renderer's or the scene's) if there is one.
     env_rotation : radians about +Y, None = the environment's own.
@@ -62,19 +66,33 @@ class RenderSettings:
     conformance_sampling : read every texture bilinearly from its base level, whatever its sampler's
         filters say (no mipmaps, no NEAREST): the texture sampling of spec §6.5, which the CPU
         reference renderer uses; ``burnish conform run`` turns it on.
+    ibl_sampling : "filtered" (lobe importance sampling, lookups from the mip level of each
+        sample's footprint), "unfiltered" (the same from level 0) or "mis" (lobe and map importance
+        sampling, half the samples each, balance heuristic, level-0 lookups).
+    lod_bias : mip levels added to the filtered lookups' footprint level.
+    newton_steps : 0 = the normative smooth unwarp; N = N Newton steps of the exact inverse
+        (non-normative comparison variant).
+    energy_conserving : None = each material's own flag, or an override (comparison only).
+    shading : "pixel" (the viewer) or "gouraud" (per-vertex lighting of the undeformed lobe by
+        the punctual lights: the unit of cost of the paper's Fig. 11, not a conformant mode).
     """
 
     width: int = 512
     height: int = 512
     technique: str = "mdf"
     deformation: str | None = None
-    samples: int = 128
+    samples: int = DEFAULT_ENV_SAMPLES
     supersample: int = 1
     use_environment: bool = True
     env_rotation: float | None = None
     env_intensity: float | None = None
     background: bool = True
     conformance_sampling: bool = False
+    ibl_sampling: str = DEFAULT_IBL_SAMPLING
+    lod_bias: float = DEFAULT_LOD_BIAS
+    newton_steps: int = 0
+    energy_conserving: bool | None = None
+    shading: str = "pixel"
 
     def __post_init__(self):
         if self.technique not in TECHNIQUES:
@@ -85,6 +103,8 @@ class RenderSettings:
             raise ValueError(f"supersample must be 1…{MAX_SUPERSAMPLE}, got {self.supersample}")
         if self.samples < 1:
             raise ValueError(f"samples must be ≥ 1, got {self.samples}")
+        if self.shading not in SHADINGS:
+            raise ValueError(f"shading {self.shading!r} is not one of {SHADINGS}")
 
 
 _HEADLESS = None
@@ -106,71 +126,6 @@ def headless_context():
     return _HEADLESS
 
 
-# --- geometry -----------------------------------------------------------------------------------
-
-def _flat_normals(positions: np.ndarray, indices: np.ndarray):
-    """Unindexed triangles with face normals (glTF: no NORMAL means flat shading)."""
-    tri = indices.reshape(-1, 3)
-    p = positions[tri]                                    # (M, 3, 3)
-    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-    n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-30)
-    return np.repeat(n, 3, axis=0).astype(np.float32), tri.reshape(-1)
-
-
-def generated_tangents(positions, normals, uv, indices) -> np.ndarray:
-    """Per-vertex tangents from UV gradients (Lengyel 2001), for primitives without TANGENT.
-
-    Not MikkTSpace: good enough for the core normalTexture of an asset that omitted TANGENT
-    (the extension itself requires TANGENT, so its shading never uses these). (N, 4) float32.
-    """
-    tri = indices.reshape(-1, 3)
-    p, t = positions[tri].astype(np.float64), uv[tri].astype(np.float64)
-    e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
-    d1, d2 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
-    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
-    r = np.where(np.abs(det) > 1e-20, 1.0 / np.where(det == 0, 1.0, det), 0.0)[:, None]
-    sdir = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * r
-    # glTF's v grows downward while B points up the image (+Y = −v): the bitangent is −∂p/∂v.
-    tdir = -(e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * r
-    tan, bit = np.zeros_like(positions, dtype=np.float64), np.zeros_like(positions, dtype=np.float64)
-    for k in range(3):
-        np.add.at(tan, tri[:, k], sdir)
-        np.add.at(bit, tri[:, k], tdir)
-    n = normals.astype(np.float64)
-    tan -= n * np.sum(n * tan, axis=-1, keepdims=True)
-    length = np.linalg.norm(tan, axis=-1, keepdims=True)
-    tan = np.where(length > 1e-20, tan / np.where(length > 0, length, 1.0), 0.0)
-    w = np.where(np.sum(np.cross(n, tan) * bit, axis=-1) < 0.0, -1.0, 1.0)
-    return np.concatenate((tan, w[:, None]), axis=-1).astype(np.float32)
-
-
-def vertex_data(primitive: Primitive, warnings: list[str] | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Interleaved float32 vertices (N, 14) in VERTEX_FORMAT order and uint32 indices."""
-    positions = np.asarray(primitive.positions, dtype=np.float32)
-    indices = np.asarray(primitive.indices, dtype=np.uint32)
-    texcoords = [np.asarray(t, dtype=np.float32) for t in primitive.texcoords[:2]]
-    normals = primitive.normals
-    tangents = primitive.tangents
-    if normals is None:
-        normals, order = _flat_normals(positions, indices)
-        positions = positions[order]
-        texcoords = [t[order] for t in texcoords]
-        tangents = None if tangents is None else np.asarray(tangents)[order]
-        indices = np.arange(len(order), dtype=np.uint32)
-    normals = np.asarray(normals, dtype=np.float32)
-    n = len(positions)
-    while len(texcoords) < 2:
-        texcoords.append(np.zeros((n, 2), np.float32))
-    if tangents is None:
-        if primitive.texcoords:
-            tangents = generated_tangents(positions, normals, texcoords[0], indices)
-        else:
-            tangents = np.zeros((n, 4), np.float32)  # the shader picks a perpendicular
-    tangents = np.asarray(tangents, dtype=np.float32)
-    data = np.concatenate((positions, normals, tangents, texcoords[0], texcoords[1]), axis=1)
-    return np.ascontiguousarray(data, dtype=np.float32), indices
-
-
 @dataclass
 class _GpuPrimitive:
     vbo: object
@@ -179,11 +134,6 @@ class _GpuPrimitive:
 
 
 # --- the renderer -------------------------------------------------------------------------------
-
-def _mat4_bytes(m: np.ndarray) -> bytes:
-    """A column-vector numpy matrix as GLSL's column-major float32 bytes."""
-    return np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype=np.float32).tobytes()
-
 
 def _set(program, name: str, value) -> None:
     """Set a uniform if the program has it (the compiler drops what a variant does not use)."""
@@ -210,39 +160,6 @@ def release_framebuffer(ctx, framebuffer, attachments: bool = True) -> None:
         if framebuffer.depth_attachment is not None:
             framebuffer.depth_attachment.release()
     framebuffer.release()
-
-
-def texture_payload(image: np.ndarray, bits: int, srgb: bool) -> tuple[bytes, str]:
-    """Texel bytes and moderngl dtype of a stored (H, W, C) uint8/uint16 image.
-
-    - sRGB slots: decoded here to linear float32 (filtering then happens in linear space, as with
-      GL's sRGB formats): llvmpipe's sRGB texture decode is an approximation, measured 0.2 % to
-      2.5 % off the IEC 61966-2-1 curve on 8-bit values, too far for a reference viewer.
-    - Linear data (scratch, normal, metallic-roughness, occlusion, anisotropy maps): 16-bit UNORM.
-      An 8-bit code c is uploaded as 257 c, which is exactly c/255 in 16-bit UNORM (257 · 255 =
-      65535), because llvmpipe rounds filtered UNORM8 results to whole 8-bit codes (DESIGN §9):
-      bilinear filtering between codes 100 and 101 gave 2 values instead of a ramp, and an 8-bit
-      fig12 scratch map failed 16.5 % of its interior pixels. Spec §6.5 holds filtering to
-      2^-8 of the footprint's range, which whole-code rounding breaks.
-    """
-    if srgb:
-        x = image.astype(np.float64) / float((1 << bits) - 1)
-        linear = np.where(x <= 0.04045, x / 12.92, ((x + 0.055) / 1.055) ** 2.4)
-        if image.shape[-1] in (2, 4):
-            linear[..., -1] = x[..., -1]  # alpha is linear
-        return np.ascontiguousarray(linear, np.float32).tobytes(), "f4"
-    widened = image.astype(np.uint16) * np.uint16(257) if image.dtype != np.uint16 else image
-    return np.ascontiguousarray(widened, np.uint16).tobytes(), "nu2"
-
-
-def mirror_axes(ref: TextureRef) -> tuple[float, float]:
-    """1 on the axes whose wrap mode is MIRRORED_REPEAT (textures.glsl sampleSlot), else 0."""
-    return (float(ref.texture.wrap_s == MIRRORED_REPEAT), float(ref.texture.wrap_t == MIRRORED_REPEAT))
-
-
-def _uv_transform(ref: TextureRef) -> bytes:
-    """KHR_texture_transform's lookup uv' = offset + R(−r) S uv (spec §3.4) as a GLSL mat3."""
-    return _mat4_bytes(np.eye(3) if ref.transform is None else ref.transform.matrix())
 
 
 class Renderer:
@@ -375,7 +292,7 @@ class Renderer:
                 continue
             self._bind_texture(program, f"u_Material_{slot}Texture", ref, srgb, unit)
             unit += 1
-            _set(program, f"u_Material_{slot}UVTransform", _uv_transform(ref))
+            _set(program, f"u_Material_{slot}UVTransform", uv_transform(ref))
             _set(program, f"u_Material_{slot}TexCoord", int(ref.texcoord))
         if material.normal_texture is not None:
             _set(program, "u_Material_normalScale", float(material.normal_texture.scale))
@@ -394,7 +311,7 @@ class Renderer:
                 r = 0.0 if transform is None else float(transform.rotation)
                 signs = (1.0, 1.0) if transform is None else tuple(
                     -1.0 if s < 0.0 else 1.0 for s in transform.scale)
-                _set(program, "u_ScratchedAniso_scratchUVTransform", _uv_transform(ref))
+                _set(program, "u_ScratchedAniso_scratchUVTransform", uv_transform(ref))
                 _set(program, "u_ScratchedAniso_scratchTexCoord", int(ref.texcoord))
                 _set(program, "u_ScratchedAniso_scratchScale", float(ref.scale))
                 _set(program, "u_ScratchedAniso_scratchRotation", (float(np.cos(r)), float(np.sin(r))))
@@ -406,36 +323,19 @@ class Renderer:
             if aniso.texture is not None and "u_Anisotropy_texture" in program:
                 self._bind_texture(program, "u_Anisotropy_texture", aniso.texture, False, unit)
                 unit += 1
-                _set(program, "u_Anisotropy_UVTransform", _uv_transform(aniso.texture))
+                _set(program, "u_Anisotropy_UVTransform", uv_transform(aniso.texture))
                 _set(program, "u_Anisotropy_texCoord", int(aniso.texture.texcoord))
 
     def _bind_lights(self, program, lights: list[Light]) -> None:
         if "u_Light_count" not in program:
             return
-        lights = lights[:MAX_LIGHTS]
-        types = np.zeros(MAX_LIGHTS, np.int32)
-        position = np.zeros((MAX_LIGHTS, 3), np.float32)
-        direction = np.zeros((MAX_LIGHTS, 3), np.float32)
-        color = np.zeros((MAX_LIGHTS, 3), np.float32)
-        ranges = np.zeros(MAX_LIGHTS, np.float32)
-        cone = np.zeros((MAX_LIGHTS, 2), np.float32)
-        for i, light in enumerate(lights):
-            types[i] = LIGHT_TYPES[light.type]
-            position[i] = light.position
-            direction[i] = light.direction
-            color[i] = np.asarray(light.color, np.float64) * light.intensity
-            ranges[i] = 0.0 if light.range is None else light.range
-            if light.type == "spot":
-                cos_outer, cos_inner = np.cos(light.outer_cone), np.cos(light.inner_cone)
-                scale = 1.0 / max(cos_inner - cos_outer, SPOT_MIN_COS_DIFFERENCE)
-                cone[i] = (scale, -cos_outer * scale)
-        _set(program, "u_Light_count", len(lights))
-        for name, array in (("u_Light_type", types), ("u_Light_position", position),
-                            ("u_Light_direction", direction), ("u_Light_color", color),
-                            ("u_Light_range", ranges), ("u_Light_cone", cone)):
-            if name in program:
-                uniform = program[name]
-                program[name].write(array[:max(uniform.array_length, 1)].tobytes())
+        for name, value in light_uniforms(lights).items():
+            if name not in program:
+                continue
+            if name == "u_Light_count":
+                program[name].value = value
+            else:
+                program[name].write(value[:max(program[name].array_length, 1)].tobytes())
 
     # drawing
 
@@ -452,7 +352,9 @@ class Renderer:
 
     def shading_options(self, settings: RenderSettings) -> ShadingOptions:
         use_ibl = settings.use_environment and self._env_source is not None
-        return ShadingOptions(settings.technique, settings.deformation, use_ibl, bool(self.scene.lights))
+        return ShadingOptions(settings.technique, settings.deformation, use_ibl, bool(self.scene.lights),
+                              ibl_sampling=settings.ibl_sampling, newton_steps=settings.newton_steps,
+                              energy_conserving=settings.energy_conserving)
 
     def draw(self, view: View, settings: RenderSettings, framebuffer=None, size=None) -> None:
         """Draw into ``framebuffer`` (default: the renderer's own at the supersampled size)."""
@@ -478,40 +380,49 @@ class Renderer:
         if env is not None and settings.background:
             program = self.programs.get("background.vert", "background.frag", ())
             env.bind(program, ENVIRONMENT_UNIT, rotation, intensity)
-            _set(program, "u_Camera_inverseViewProjection", _mat4_bytes(np.linalg.inv(view.view_projection)))
+            _set(program, "u_Camera_inverseViewProjection", mat4_bytes(np.linalg.inv(view.view_projection)))
             if self._background_vao is None:
                 self._background_vao = ctx.vertex_array(program, [])
             ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
             self._background_vao.render(moderngl.TRIANGLES, vertices=3)
 
         ctx.enable(moderngl.DEPTH_TEST)
-        view_projection = _mat4_bytes(view.view_projection)
-        eye = tuple(float(x) for x in view.eye)
-        for instance in self.scene.instances:
-            material = self.scene.material_of(instance.primitive)
-            program = self.programs.get("surface.vert", "surface.frag", material_defines(material, options))
-            _set(program, "u_Camera_viewProjection", view_projection)
-            _set(program, "u_Camera_eye", eye)
-            world = np.asarray(instance.world, dtype=np.float64)
-            det = float(np.linalg.det(world[:3, :3]))
-            _set(program, "u_Model_matrix", _mat4_bytes(world))
-            normal_matrix = np.linalg.inv(world[:3, :3]).T if det != 0.0 else np.eye(3)
-            _set(program, "u_Model_normalMatrix", _mat4_bytes(normal_matrix))
-            _set(program, "u_Model_handedness", -1.0 if det < 0.0 else 1.0)
-            self._bind_material(program, material)
-            self._bind_lights(program, self.scene.lights)
-            if env is not None and options.use_ibl:
-                env.bind(program, ENVIRONMENT_UNIT, rotation, intensity)
-                _set(program, "u_Environment_sampleCount", int(settings.samples))
-            ctx.front_face = "cw" if det < 0.0 else "ccw"
-            if material.double_sided:
-                ctx.disable(moderngl.CULL_FACE)
-            else:
-                ctx.enable(moderngl.CULL_FACE)
-                ctx.cull_face = "back"
-            self._vao(instance.primitive, program).render(moderngl.TRIANGLES)
-        ctx.front_face = "ccw"
-        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        try:
+            view_projection = mat4_bytes(view.view_projection)
+            eye = tuple(float(x) for x in view.eye)
+            for instance in self.scene.instances:
+                material = self.scene.material_of(instance.primitive)
+                if settings.shading == "gouraud":
+                    program = self.programs.get("gouraud.vert", "gouraud.frag", gouraud_defines(material, options))
+                else:
+                    program = self.programs.get("surface.vert", "surface.frag", material_defines(material, options))
+                _set(program, "u_Camera_viewProjection", view_projection)
+                _set(program, "u_Camera_eye", eye)
+                world = np.asarray(instance.world, dtype=np.float64)
+                det = float(np.linalg.det(world[:3, :3]))
+                _set(program, "u_Model_matrix", mat4_bytes(world))
+                normal_matrix = np.linalg.inv(world[:3, :3]).T if det != 0.0 else np.eye(3)
+                _set(program, "u_Model_normalMatrix", mat4_bytes(normal_matrix))
+                _set(program, "u_Model_handedness", -1.0 if det < 0.0 else 1.0)
+                self._bind_material(program, material)
+                self._bind_lights(program, self.scene.lights)
+                if env is not None and options.use_ibl:
+                    env.bind(program, ENVIRONMENT_UNIT, rotation, intensity)
+                    _set(program, "u_Environment_sampleCount", int(settings.samples))
+                    _set(program, "u_Environment_lodBias", float(settings.lod_bias))
+                ctx.front_face = "cw" if det < 0.0 else "ccw"
+                if material.double_sided:
+                    ctx.disable(moderngl.CULL_FACE)
+                else:
+                    ctx.enable(moderngl.CULL_FACE)
+                    ctx.cull_face = "back"
+                self._vao(instance.primitive, program).render(moderngl.TRIANGLES)
+        finally:
+            # Leave the context as found, also when a program fails to build: a sampler object left
+            # bound overrides the parameters of any texture bound to its unit later (test_gl_state.py).
+            ctx.clear_samplers()
+            ctx.front_face = "ccw"
+            ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
 
     def read(self, settings: RenderSettings) -> np.ndarray:
         """The last :meth:`draw` into the own framebuffer, as (H, W, 4) float32, row 0 at the top,

@@ -16,7 +16,8 @@ from burnish.viewer.programs import (SHADER_DIR, ProgramCache, ShaderError, Shad
                                      material_defines)
 
 DEFORMATION_FUNCTIONS = ("rayRatio", "unwarp", "unwarpLinear", "unwarpSmooth", "warpLinear", "warpSmooth",
-                         "jacobianLinear", "jacobianSmooth", "jacobianUnwarpSmooth", "energyFactor")
+                         "jacobianLinear", "jacobianSmooth", "jacobianUnwarpSmooth", "energyFactor",
+                         "preimageSmooth", "unwarpSmoothNewton")
 D_FUNCTIONS = {"ashikhmin-shirley": "D_AshikhminShirley", "ward": "D_Ward", "ggx": "D_GGX"}
 V_FUNCTIONS = {"ashikhmin-shirley": "V_AshikhminShirley", "ward": "V_Ward", "ggx": "V_GGX"}
 SAMPLERS = {"ashikhmin-shirley": "sampleAshikhminShirley", "ward": "sampleWard", "ggx": "sampleGGX"}
@@ -62,8 +63,10 @@ def test_each_distribution_compiles_only_its_own_terms(distribution):
     ("none", (), DEFORMATION_FUNCTIONS),
     ("linear", ("rayRatio", "unwarpLinear", "warpLinear", "jacobianLinear"),
      ("unwarpSmooth", "warpSmooth", "jacobianSmooth", "jacobianUnwarpSmooth", "energyFactor")),
-    ("smooth", ("rayRatio", "unwarpSmooth", "warpSmooth", "jacobianSmooth"),
-     ("unwarpLinear", "warpLinear", "jacobianLinear", "jacobianUnwarpSmooth", "energyFactor")),
+    # With IBL the smooth sampler inverts the normative unwarp (preimageSmooth, its Jacobian);
+    # the forward smooth warp belongs to the exact-inverse comparison variant only.
+    ("smooth", ("rayRatio", "unwarpSmooth", "preimageSmooth", "jacobianUnwarpSmooth"),
+     ("unwarpLinear", "warpLinear", "jacobianLinear", "warpSmooth", "jacobianSmooth", "energyFactor")),
 ])
 def test_each_deformation_mode_compiles_only_its_own_warp(mode, present, absent):
     defines = material_defines(ext_material(deformation=mode), ShadingOptions(use_ibl=True))
@@ -152,3 +155,29 @@ def test_preprocessor_rules(tmp_path):
     with pytest.raises(ShaderError, match="NEED is required"):
         build_source("error.frag", (), (tmp_path,))
     assert "#define NEED" in build_source("error.frag", ("NEED",), (tmp_path,)).text
+
+
+#: GLSL 4.10 §8.13.1: the derivative functions exist in the fragment stage only; a vertex stage
+#: that calls one (or defines a function that does) fails to compile.
+DERIVATIVES = re.compile(r"\b(dFdx|dFdy|fwidth)\s*\(")
+
+
+@pytest.mark.parametrize("material", [
+    ext_material("ashikhmin-shirley"), ext_material("ward", "linear", ec=True),
+    Material(roughness=0.4, anisotropy=Anisotropy(0.5, 0.3, TextureRef(Texture(np.zeros((2, 2, 3), np.uint8))))),
+    Material(base_color_texture=_scratch(), normal_texture=_scratch(), emissive_texture=_scratch()),
+], ids=["as-smooth", "ward-linear-ec", "ggx-khr-anisotropy-map", "core-textured"])
+def test_gouraud_vertex_stage_has_no_derivatives_and_compiles(gl, material):
+    """gouraud.vert (per-vertex lighting, Fig. 11's unit) for materials with and without textures:
+    its assembled source holds no derivative call (material_factors.glsl, not material.glsl's
+    sampleSlot, which merging textures.glsl into it once broke), and the driver compiles it."""
+    from burnish.viewer.programs import gouraud_defines
+
+    defines = gouraud_defines(material, ShadingOptions())
+    text = re.sub(r"//[^\n]*", "", build_source("gouraud.vert", defines).text)
+    assert not DERIVATIVES.search(text), DERIVATIVES.search(text).group(0)
+    cache = ProgramCache(gl)
+    try:
+        cache.get("gouraud.vert", "gouraud.frag", defines)
+    finally:
+        cache.release()
