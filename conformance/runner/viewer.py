@@ -13,31 +13,18 @@ from __future__ import annotations
 DEFAULT_SAMPLES = 256
 
 
-#: Environment cases the unmodified viewer fails under the budget, with the interior fail share
-#: measured (the viewer at its default, multiple importance sampling of lobe and map with 512
-#: samples; the stored references; budget limit 0.5 %). Before issue 14 the viewer's filtered
-#: importance sampling failed 14 of the 21 cases (it spread the studio lamp and the outdoor sun
-#: into neighbouring directions); these six remain, all under the 19-stop studio map, and the
-#: evidence points at the stored references rather than the viewer: the failing pixels are
-#: isolated, dark (luminance 0.002–0.01) and 2–3× brighter in the viewer than in the reference,
-#: whose 128 samples per pixel rarely find the lamp through a sharp lobe's tail (heavy-tailed
-#: noise that its variance estimate, and hence the 4σ test, does not see). Measured against
-#: 1024-sample renders of the same cases by the CPU reference renderer (viewer / stored reference
-#: at the failing pixels, median; interior fail share against the 1024-sample render with the
-#: case's own budget, viewer / stored reference): fig15-close-up-cam1-studio 1.02 / 0.55,
-#: 0.04 % / 1.6 %; fig13-as-object-studio 1.06 / 0.50, 0.17 % / 2.3 %;
-#: hard-grazing-camera-studio 1.10 / 0.39, 0.28 % / 1.5 %. Not a tolerance: the budget stays as stated, the references are not
-#: regenerated to make these pass, and these cases count as failed in every report. The route test
-#: (conformance/tests/test_conform_route.py) fails when one of them starts to pass, so the list
-#: cannot go stale.
-VIEWER_ENVIRONMENT_BIAS = {
-    "fig03-exponents-studio": 0.0067,
-    "fig13-as-object-studio": 0.0056,
-    "fig14-ward-object-studio": 0.0053,
-    "fig15-close-up-cam1-studio": 0.0211,
-    "fig15-close-up-cam2-studio-rot90": 0.0122,
-    "hard-grazing-camera-studio": 0.0155,
-}
+#: Environment cases the unmodified viewer fails under the budget (case id → interior fail share
+#: measured; budget limit 0.5 %). Empty: the viewer at its default (multiple importance sampling of
+#: lobe and map, 512 samples) passes all 21. History: with filtered importance sampling it failed
+#: 14 (issue 14); with MIS 512 six remained, all under the 19-stop studio map, where the stored
+#: references had 128 samples per pixel and rarely found the lamp through a sharp lobe's tail
+#: (heavy-tailed noise their variance estimate did not see: the reference was 0.4-0.55 of a
+#: 1024-sample render at the failing pixels). Those seven studio references were re-rendered at
+#: 1024 samples per pixel (issue 13, where the C++ renderer showed the same gap) and the viewer
+#: passes them (fail shares 0.000-0.073 %). The route test (conformance/tests/test_conform_route.py)
+#: fails on any environment case the viewer fails that is not listed here, and on a listed case
+#: that passes, so the list cannot go stale.
+VIEWER_ENVIRONMENT_BIAS: dict[str, float] = {}
 
 #: Texture filtering of :func:`render_case`: the contract's (§6.5), or trilinear mipmapping as a
 #: normal engine does it (to measure what the contract's rule is worth; it fails cases).
