@@ -98,7 +98,7 @@ def _add_viewer(sub) -> None:
 
 
 def _add_tradeoff(sub) -> None:
-    from burnish.viewer.tradeoff import add
+    from burnish.viewer.tradeoff.cli import add
 
     add(sub)
 

@@ -173,7 +173,7 @@ def test_usd_validate_opens_the_stage_and_checks_each_extension_node_once(monkey
     """samples/usd/fig12 (three materials with the extension's node): `burnish validate` runs the schema on it
     once and opens the stage once, though the loader runs too (before: twice each, issue 10)."""
     from burnish.scene import usd as usd_loader
-    from burnish.scene import usd_confine
+    from burnish.scene.usd import confine as usd_confine
     from burnish.tools.usd import validate as usd_validate
     from burnish.tools.validate import schema
 

@@ -293,7 +293,7 @@ def _note_extensions(material: dict, used: set[str]) -> None:
 def _write_textures(writer: GltfWriter, table, target: Path, reader, created: NewFiles) -> None:
     """glTF textures, samplers and images for the stage's texture table.
 
-    Every texture has passed the stage reader's confinement check (:mod:`burnish.scene.usd_confine`);
+    Every texture has passed the stage reader's confinement check (:mod:`burnish.scene.usd.confine`);
     it is read again here with the size limit of the asset's budget.
     """
     from burnish.scene.confine import ConfinementError, read_file

@@ -51,9 +51,9 @@ def validate_stage(path: str | Path, *, file: str | None = None) -> list[Diagnos
     file = str(path) if file is None else file
     register_shader_node()
     from burnish.scene.confine import Budget, BudgetError, ConfinementError
-    from burnish.scene.usd_confine import open_confined_stage
+    from burnish.scene.usd.confine import open_confined_stage
 
-    try:   # the loader's own rule for layers (burnish.scene.usd_confine): what it refuses, validate refuses
+    try:   # the loader's own rule for layers (burnish.scene.usd.confine): what it refuses, validate refuses
         budget = Budget()
         stage = open_confined_stage(Path(path), file, budget)
     except (ConfinementError, BudgetError) as error:
@@ -166,7 +166,7 @@ class _Checker:
             self.add(ERROR, where, f"@{asset.path}@ does not resolve (the file is missing)")
         else:
             from burnish.scene.confine import ConfinementError
-            from burnish.scene.usd_confine import check_texture
+            from burnish.scene.usd.confine import check_texture
 
             try:   # the loader's rule for texture files
                 check_texture(asset.resolvedPath, asset.path, self.folder)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from burnish.conformance.model.warp import unwarp_smooth_exact
-from burnish.viewer import tradeoff
+from burnish.viewer.tradeoff import cli as tradeoff
 from burnish.viewer.tradeoff import measure
 from burnish.viewer.programs import ProgramCache, ShadingOptions, SHADER_DIR, material_defines
 

@@ -31,7 +31,3 @@ errors, interleaved timing, the Pareto front), :mod:`.report` (plots and HTML), 
 (the paper's Fig. 11), :mod:`.pyrender_anchor` (the outside anchor), :mod:`.env_cases` (``burnish
 bench envcases``: the default setting on every environment case) and :mod:`.cli` (the commands).
 """
-
-from .cli import add, main, run
-
-__all__ = ["add", "main", "run"]

@@ -14,9 +14,9 @@ import numpy as np
 
 from burnish.tools.usd.conventions import BITANGENT_SIGNS, TANGENTS, st_name, st_to_uv
 
-from .confine import Budget
-from .meshes import smooth_normals
-from .model import Primitive
+from ..confine import Budget
+from ..meshes import smooth_normals
+from ..model import Primitive
 
 # Snapping of bitangent signs stored as floats (the same tolerance as the glTF loader's TANGENT.w).
 SIGN_TOLERANCE = 1e-3
@@ -82,7 +82,7 @@ def read_mesh(prim, time, warn, fail, budget: Budget | None = None) -> list[Mesh
         attributes[f"st{n}"] = (primvar.ComputeFlattened(time), primvar.GetInterpolation(), f"primvars:{st_name(n)}", 2)
 
     if budget is not None:
-        from .confine import BudgetError
+        from ..confine import BudgetError
 
         triangles_count = int(np.maximum(counts - 2, 0).sum())
         # float32 points, normals, tangents and uvs per face corner at most, and int64 index work arrays.

@@ -1,5 +1,8 @@
 """Load a USD stage (``.usda``, ``.usdc``, ``.usd``, ``.usdz``) into the same Scene as a glTF asset.
 
+The package: this module walks the stage; :mod:`.confine` confines every layer and texture the
+stage names (spec §4.9), :mod:`.meshes` reads a Mesh prim into primitives.
+
 What is read
 ------------
 - Every active, defined, visible ``Mesh`` (instance proxies included; ``guide`` and ``proxy``
@@ -35,12 +38,12 @@ import numpy as np
 
 from burnish.tools.usd.conventions import BITANGENT_SIGNS, TANGENTS
 
-from . import limits
-from .confine import Budget
-from .errors import SceneError
-from .meshes import texcoord_problem
-from .model import Environment, Instance, Scene, Texture
-from .usd_meshes import MeshPart, read_mesh
+from .. import limits
+from ..confine import Budget
+from ..errors import SceneError
+from ..meshes import texcoord_problem
+from ..model import Environment, Instance, Scene, Texture
+from .meshes import MeshPart, read_mesh
 
 USD_SUFFIXES = (".usda", ".usdc", ".usd", ".usdz")
 
@@ -69,13 +72,13 @@ def load(path: str | os.PathLike, *, environment: Environment | str | os.PathLik
 def open_stage(path: str | os.PathLike, budget: Budget | None = None):
     """Open a stage for reading, with the node registered; :class:`SceneError` if it does not open.
 
-    Every layer the stage composes is checked by :func:`burnish.scene.usd_confine.open_confined_stage`
+    Every layer the stage composes is checked by :func:`burnish.scene.usd.confine.open_confined_stage`
     (inside the stage's folder or an ``--allow-dir`` folder, a regular file, within ``budget``).
     """
     from burnish.tools.usd.registry import register_shader_node
 
-    from .confine import BudgetError, ConfinementError
-    from .usd_confine import open_confined_stage
+    from ..confine import BudgetError, ConfinementError
+    from .confine import open_confined_stage
 
     file = str(path)
     if not Path(path).is_file():
@@ -228,8 +231,8 @@ class StageReader:
 
     def _check_textures(self, table) -> None:
         """Every texture file under the rule of :mod:`burnish.scene.confine`, before any is read."""
-        from .confine import ConfinementError
-        from .usd_confine import check_texture
+        from ..confine import ConfinementError
+        from .confine import check_texture
 
         for source in table.sources:
             try:
@@ -282,8 +285,8 @@ class StageReader:
         znear below zfar, intensities 0 … 1e10 after ``exposure``, colours 0 … 1, spot cones
         ordered), and ``burnish validate`` refuses what either loader refuses.
         """
-        from .document import Document
-        from .gltf import KHR_LIGHTS_PUNCTUAL, camera_at, light_at
+        from ..document import Document
+        from ..gltf import KHR_LIGHTS_PUNCTUAL, camera_at, light_at
 
         if kind == "camera":
             json, inside, read = {"cameras": [value]}, "/cameras/0", camera_at
@@ -346,10 +349,10 @@ class _UsdTextures:
 def decode_asset(asset: str, authored: str, fail, budget: Budget) -> np.ndarray:
     """Decode a texture file, or an image inside a ``.usdz`` package (``package.usdz[inner.png]``).
 
-    ``asset`` has passed :func:`burnish.scene.usd_confine.check_texture`; ``budget`` bounds
+    ``asset`` has passed :func:`burnish.scene.usd.confine.check_texture`; ``budget`` bounds
     what is read and decoded.
     """
-    from .images import ImageError, decode_bytes, decode_file
+    from ..images import ImageError, decode_bytes, decode_file
 
     try:
         if asset.endswith("]") and "[" in asset:
@@ -380,8 +383,8 @@ def _materials(reader: StageReader, materials_json: list[dict], table) -> list:
     """Material objects through the glTF loader's material reading (the same defaults and checks)."""
     from burnish.tools.validate.schema import validate_extension_object
 
-    from .document import Document
-    from .materials import _material
+    from ..document import Document
+    from ..materials import _material
 
     document = Document({"asset": {"version": "2.0"}, "materials": materials_json}, file=reader.file,
                         folder=Path(reader.file).parent)

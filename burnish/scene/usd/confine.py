@@ -26,7 +26,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .confine import Budget, ConfinementError, check_file, file_size
+from ..confine import Budget, ConfinementError, check_file, file_size
 
 EXPRESSION_QUOTE = "`"     # Sdf variable expressions: `"${NAME}.usda"`
 
