@@ -111,17 +111,13 @@ case "${1:-}" in
     # The main job on the bundled samples: validate every asset (glTF and the USD twins),
     # render every sample view with the paper's naive baseline next to the spec's MDF
     # deformation, and run the conformance suite on the reference viewer by the implementer's
-    # route (render, then check). The viewer claims the punctual and USD levels, and the demo fails
-    # if it misses them; its environment path is known to miss the budget on some cases (issue 14,
-    # listed in conformance/runner/viewer.py), so the full report is written and its verdict printed.
+    # route (render, then check). The viewer claims every level (punctual, environment, USD) and
+    # the demo fails if it misses one; the report is out/conformance/index.html.
     "$VENV/bin/burnish" validate samples/*.gltf samples/*.glb samples/usd/*.usdc
     "$VENV/bin/burnish" samples render --out out/gallery
     "$VENV/bin/burnish" conform render -o out/conformance/renders
-    "$VENV/bin/burnish" conform check out/conformance/renders --level punctual --level usd \
-        --report out/conformance/punctual
     "$VENV/bin/burnish" conform check out/conformance/renders --level punctual --level environment \
-        --level usd --no-diagnose --report out/conformance/all ||
-      log "environment level: the viewer misses the budget on the cases above (known, issue 14); report in out/conformance/all/index.html"
+        --level usd --report out/conformance
     ;;
   test)
     setup
