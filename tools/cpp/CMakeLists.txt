@@ -35,7 +35,7 @@ find_library(TINYEXR_LIB tinyexr REQUIRED)
 add_library(burnish_math INTERFACE)
 target_include_directories(burnish_math INTERFACE include)
 
-add_library(burnish_scene STATIC src/gltf_loader.cpp src/material_extension.cpp)
+add_library(burnish_scene STATIC src/gltf_document.cpp src/gltf_materials.cpp src/gltf_nodes.cpp src/material_extension.cpp)
 target_include_directories(burnish_scene PUBLIC src ${TINYGLTF_INCLUDE} ${STB_INCLUDE})
 target_link_libraries(burnish_scene PUBLIC burnish_math nlohmann_json::nlohmann_json ${TINYGLTF_LIB} ${STB_LIB})
 
@@ -52,7 +52,7 @@ target_link_libraries(burnish-cpp-render burnish_render)
 add_executable(burnish-cpp-bench bench/bench_brdf.cpp)
 target_link_libraries(burnish-cpp-bench burnish_math nlohmann_json::nlohmann_json)
 
-add_executable(test_vectors tests/test_vectors.cpp)
+add_executable(test_vectors tests/test_vectors.cpp tests/vectors_brdf.cpp tests/vectors_frames.cpp tests/vectors_lookups.cpp)
 target_link_libraries(test_vectors burnish_math nlohmann_json::nlohmann_json)
 
 add_executable(test_math tests/test_math.cpp)

@@ -1,4 +1,4 @@
-// The scene model the C++ renderer consumes: what the tinygltf loader (gltf_loader.cpp) reads
+// The scene model the C++ renderer consumes: what the tinygltf loader (gltf_document.cpp) reads
 // from a glTF asset, with every default of glTF core, KHR_* and the extension applied and every
 // node transform multiplied out (world space, glTF's right-handed, +Y up).
 #pragma once
