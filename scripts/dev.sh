@@ -124,7 +124,8 @@ case "${1:-}" in
     shift
     cpp_tests
     # -n 2: the suite is CPU-bound and CI has two cores.
-    "$VENV/bin/python" -m pytest -n 2 -q "$@"
+    # --durations: the slowest tests, to keep the suite inside its 20-minute CI budget.
+    "$VENV/bin/python" -m pytest -n 2 -q --durations=15 "$@"
     # The whole suite (no arguments): rerun the reproducibility checks (vectors, samples and
     # their USD twins, references) as a CPU without this one's SIMD kernels would run them.
     if [ $# -eq 0 ]; then "$VENV/bin/python" -m burnish.tools.reproducibility -n 2; fi

@@ -13,7 +13,11 @@ from burnish.conformance.runner.viewer import VIEWER_ENVIRONMENT_BIAS
 
 CASES = load_cases(twins=False)
 PUNCTUAL = [c for c in CASES if not c.monte_carlo]
-ENVIRONMENT_ONLY = [c for c in CASES if c.monte_carlo and not c.data["lights"] and c.id not in VIEWER_ENVIRONMENT_BIAS]
+#: Cheapest first (pixels × sub-samples): a bug usually fails the first case it meets, and the
+#: viewer's environment path (MIS, 512 samples) makes each render seconds on llvmpipe; the set of
+#: cases judged is unchanged.
+ENVIRONMENT_ONLY = sorted((c for c in CASES if c.monte_carlo and not c.data["lights"] and c.id not in VIEWER_ENVIRONMENT_BIAS),
+                          key=lambda c: (c.size[0] * c.size[1] * c.data["supersample"] ** 2, c.id))
 
 
 def _first_failure(mutant, cases):
