@@ -303,11 +303,14 @@ def test_render_reference_and_convert_create_the_output_folder(tmp_path, capsys)
 
 
 def test_samples_list_into_head_ends_without_a_traceback():
-    """`burnish samples list | head -1`: the reader closes the pipe early."""
+    """`burnish samples list | head -0`: the reader has gone before the first write.
+
+    Closed before anything is read, so the listing (about 3 KiB, one buffered write at exit) must
+    hit the closed pipe: with `head -1` instead, whether the write lands before the reader leaves
+    is a race (exit 0 or 141 are both clean), and the test measured the race, not the handler."""
     process = subprocess.Popen([sys.executable, "-m", "burnish", "samples", "list"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    process.stdout.readline()
-    process.stdout.close()              # what head does after its line
+    process.stdout.close()              # the reader leaves before the first line
     stderr = process.stderr.read().decode()
     assert process.wait(timeout=60) == 141
     assert "Traceback" not in stderr and "BrokenPipeError" not in stderr, stderr
