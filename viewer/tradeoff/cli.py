@@ -17,7 +17,7 @@ from .scenes import NOISE_RATIO, SCENES, default_setting_fields
 EPILOG = """\
 examples:
   burnish bench tradeoff                          every scene and setting, report in out/tradeoff
-  burnish bench tradeoff --quick --out /tmp/tq    small images, few settings (a minute or two)
+  burnish bench tradeoff --quick --out out/tq     small images, few settings (a minute or two)
   burnish bench tradeoff --scenes kettle-studio,fig15-studio --rounds 9
   burnish bench tradeoff --threads 2 --no-anchor --no-fig11
 """
