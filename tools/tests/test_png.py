@@ -96,28 +96,10 @@ def test_write_png_file_round_trip_and_mode(tmp_path):
     assert path.stat().st_mode & 0o777 == 0o666 & ~umask   # not mkstemp's private 0600
 
 
-def test_write_png_is_atomic(tmp_path, monkeypatch):
+def test_write_png_is_atomic(tmp_path, png_disk_full):
     """A failure mid-write leaves the old file untouched and no temporary file behind."""
-    import OpenImageIO as oiio
-
-    class FailingOutput:
-        def open(self, name, spec):
-            with open(name, "wb") as file:
-                file.write(png.PNG_SIGNATURE + b"partial")
-            return True
-
-        def write_image(self, pixels):
-            return False
-
-        def geterror(self):
-            return "No space left on device"
-
-        def close(self):
-            pass
-
     path = tmp_path / "x.png"
     path.write_bytes(b"old")
-    monkeypatch.setattr(oiio.ImageOutput, "create", staticmethod(lambda *args: FailingOutput()))
     with pytest.raises(OSError, match="No space left"):
         png.write_png(path, np.zeros((2, 2), np.uint8))
     assert path.read_bytes() == b"old"

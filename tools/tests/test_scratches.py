@@ -404,27 +404,7 @@ def test_unwritable_output_exits_2_before_any_work(tmp_path, capsys, target, mes
     assert message in capsys.readouterr().err
 
 
-def test_write_failure_exits_2_and_leaves_no_partial_file(tmp_path, capsys, monkeypatch):
-    import OpenImageIO as oiio
-
-    class DiskFull:
-        """OpenImageIO's PNG output as on a full disk: the file is begun, the pixels fail."""
-
-        def open(self, name, spec):
-            with open(name, "wb") as file:
-                file.write(png.PNG_SIGNATURE)
-            return True
-
-        def write_image(self, pixels):
-            return False
-
-        def geterror(self):
-            return "No space left on device"
-
-        def close(self):
-            pass
-
-    monkeypatch.setattr(oiio.ImageOutput, "create", staticmethod(lambda *args: DiskFull()))
+def test_write_failure_exits_2_and_leaves_no_partial_file(tmp_path, capsys, png_disk_full):
     assert cli.main(["scratches", "--size", "32", "-o", str(tmp_path / "s.png")]) == 2
     assert "No space left on device" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
