@@ -34,6 +34,10 @@ DEFORMATIONS = ("none", "linear", "smooth")
 #: Most Newton steps of the exact smooth inverse: 12 reach float64 rounding everywhere (DESIGN §4).
 MAX_NEWTON_STEPS = 16
 IBL_SAMPLINGS = ("filtered", "unfiltered", "mis")
+#: How the scratch map is filtered at minification: "farfield" (the footprint's moments of Δ widen
+#: the lobe, spec §4.10: USE_SCRATCH_FARFIELD), "mip" (Δ from the mipmapped scratch texture, the
+#: asset's sampler) or "base" (Δ from the base level only: aliasing at one sample per pixel).
+SCRATCH_FILTERS = ("farfield", "mip", "base")
 DISTRIBUTION_DEFINES = {"ashikhmin-shirley": "DISTRIBUTION_ASHIKHMIN_SHIRLEY",
                         "ward": "DISTRIBUTION_WARD", "ggx": "DISTRIBUTION_GGX"}
 
@@ -56,6 +60,8 @@ class ShadingOptions:
     newton_steps : 0 (the normative smooth unwarp, spec eq. (28)) or N > 0 steps of the exact
         inverse (non-normative, spec eq. (33)): UNWARP_SMOOTH_NEWTON_STEPS=N.
     energy_conserving : None (each material's own flag) or an override.
+    scratch_filter : one of SCRATCH_FILTERS; "farfield" compiles USE_SCRATCH_FARFIELD into
+        programs with a scratch map under the ``mdf`` technique and a linear or smooth deformation.
     """
 
     technique: str = "mdf"
@@ -65,6 +71,7 @@ class ShadingOptions:
     ibl_sampling: str = "filtered"
     newton_steps: int = 0
     energy_conserving: bool | None = None
+    scratch_filter: str = "farfield"
 
     def __post_init__(self):
         if self.technique not in TECHNIQUES:
@@ -75,6 +82,8 @@ class ShadingOptions:
             raise ValueError(f"ibl_sampling {self.ibl_sampling!r} is not one of {IBL_SAMPLINGS}")
         if not 0 <= self.newton_steps <= MAX_NEWTON_STEPS:
             raise ValueError(f"newton_steps must be 0…{MAX_NEWTON_STEPS}, got {self.newton_steps}")
+        if self.scratch_filter not in SCRATCH_FILTERS:
+            raise ValueError(f"scratch_filter {self.scratch_filter!r} is not one of {SCRATCH_FILTERS}")
 
 
 def material_defines(material: Material, options: ShadingOptions) -> tuple[str, ...]:
@@ -85,7 +94,8 @@ def material_defines(material: Material, options: ShadingOptions) -> tuple[str, 
       so the three techniques share one program.
     - With it: MATERIAL_SCRATCHED_ANISOTROPY and the material's DISTRIBUTION_*; then per technique
       ``mdf``: DEFORMATION_<mode> (``none`` when there is no scratch texture, since Δ = 0 makes
-      every mode the identity), HAS_SCRATCH_MAP and ENERGY_CONSERVING where they matter;
+      every mode the identity), HAS_SCRATCH_MAP, ENERGY_CONSERVING and USE_SCRATCH_FARFIELD
+      (scratch_filter "farfield") where they matter;
       ``normal-map``: TECHNIQUE_NORMAL_MAP (+ HAS_SCRATCH_MAP), no deformation code;
       ``none``: TECHNIQUE_NONE, DEFORMATION_NONE, no scratch texture.
     """
@@ -114,6 +124,8 @@ def material_defines(material: Material, options: ShadingOptions) -> tuple[str, 
                 energy = ext.energy_conserving if options.energy_conserving is None else options.energy_conserving
                 if energy:
                     defines.add("ENERGY_CONSERVING")
+                if options.scratch_filter == "farfield":
+                    defines.add("USE_SCRATCH_FARFIELD")
             if mode == "smooth" and options.newton_steps > 0:
                 defines.add(f"UNWARP_SMOOTH_NEWTON_STEPS={options.newton_steps}")
         elif options.technique == "normal-map":

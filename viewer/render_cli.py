@@ -11,6 +11,7 @@ from pathlib import Path
 from burnish.errors import UsageError
 
 TECHNIQUES = ("mdf", "normal-map", "none")
+SCRATCH_FILTERS = ("farfield", "mip", "base")   # viewer.programs.SCRATCH_FILTERS (checked by its test)
 DEFORMATIONS = ("none", "linear", "smooth")
 TONEMAPS = ("clamp", "pbr-neutral")
 from burnish.scene.loading import SUFFIXES as ASSET_SUFFIXES  # glTF and USD
@@ -26,6 +27,9 @@ examples:
   burnish render samples/khr-anisotropy-scratches.glb -o cmp.png --technique normal-map --orbit 30 20 3.5
       the paper's naive baseline, camera orbiting the scene's centre (yaw 30°, pitch 20°, 3.5 m)
   burnish render samples/khr-anisotropy-scratches.glb -o hi.png --size 1920 1080 --supersample 2 --exposure -1 --tonemap clamp
+  burnish render samples/fig12-scratched-plate-point-light.gltf -o mip.png --orbit 0 60 12 --scratch-filter mip
+      the scratch map from far away as plain mipmapping filters it (the default, farfield, keeps
+      the scratches' dulling: spec §4.10)
   burnish render samples/usd/fig12-scratched-plate-point-light.usdc -o usd.png
       a USD stage (converted with `burnish convert`), through the same scene model
   burnish render samples/khr-anisotropy-scratches.glb -o case.exr --size 160 80 --supersample 2 \
@@ -84,6 +88,10 @@ def register(subparsers) -> None:
     parser.add_argument("--conformance-sampling", action="store_true",
                         help="read every texture bilinearly from its base level, ignoring the samplers' "
                              "filters (spec §6.5, what the conformance cases require)")
+    parser.add_argument("--scratch-filter", choices=SCRATCH_FILTERS, default="farfield",
+                        help="how a minified scratch map is filtered: farfield (default: the footprint's "
+                             "statistics of Δ widen the lobe, spec §4.10), mip (Δ from the mipmapped scratch "
+                             "texture) or base (base level only: aliasing)")
     parser.set_defaults(func=run)
 
 
@@ -153,7 +161,8 @@ def run(args: argparse.Namespace) -> int:
         print("burnish render: note: no lights and no --env: added a headlight", file=sys.stderr)
     settings = RenderSettings(width, height, technique=args.technique, deformation=args.deformation,
                               samples=args.samples, supersample=args.supersample,
-                              conformance_sampling=args.conformance_sampling)
+                              conformance_sampling=args.conformance_sampling,
+                              scratch_filter=args.scratch_filter)
     renderer = Renderer(headless_context(), scene)
     start = time.perf_counter()
     image = renderer.render(view, settings)

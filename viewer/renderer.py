@@ -27,7 +27,7 @@ from .camera import View
 from .environment import GpuEnvironment
 from .gpu_data import (MAX_LIGHTS, VERTEX_ATTRIBUTES, VERTEX_FORMAT, light_uniforms, mat4_bytes, mirror_axes,
                        texture_payload, uv_transform, vertex_data)
-from .programs import TECHNIQUES, ProgramCache, ShadingOptions, gouraud_defines, material_defines
+from .programs import SCRATCH_FILTERS, TECHNIQUES, ProgramCache, ShadingOptions, gouraud_defines, material_defines
 
 # GL enums used with moderngl (same values as glTF's sampler enums).
 GL_NEAREST, GL_LINEAR = 0x2600, 0x2601
@@ -75,6 +75,11 @@ class RenderSettings:
     energy_conserving : None = each material's own flag, or an override (comparison only).
     shading : "pixel" (the viewer) or "gouraud" (per-vertex lighting of the undeformed lobe by
         the punctual lights: the unit of cost of the paper's Fig. 11, not a conformant mode).
+    scratch_filter : how a minified scratch map is filtered: "farfield" (default; the footprint's
+        moments of Δ widen the lobe, spec §4.10), "mip" (Δ decoded from the mipmapped scratch
+        texture) or "base" (Δ from the base level only, no mipmaps: aliasing at one sample per
+        pixel). With ``conformance_sampling`` the scratch texture itself is read from its base
+        level in every mode; the far field's own moment textures keep their mip chains.
     """
 
     width: int = 512
@@ -93,6 +98,7 @@ class RenderSettings:
     newton_steps: int = 0
     energy_conserving: bool | None = None
     shading: str = "pixel"
+    scratch_filter: str = "farfield"
 
     def __post_init__(self):
         if self.technique not in TECHNIQUES:
@@ -105,6 +111,8 @@ class RenderSettings:
             raise ValueError(f"samples must be ≥ 1, got {self.samples}")
         if self.shading not in SHADINGS:
             raise ValueError(f"shading {self.shading!r} is not one of {SHADINGS}")
+        if self.scratch_filter not in SCRATCH_FILTERS:
+            raise ValueError(f"scratch_filter {self.scratch_filter!r} is not one of {SCRATCH_FILTERS}")
 
 
 _HEADLESS = None
@@ -188,6 +196,8 @@ class Renderer:
         self._env: GpuEnvironment | None = None
         self._background_vao = None
         self._conformance_sampling = False   # set by draw() from its RenderSettings
+        self._scratch_filter = "farfield"     # likewise
+        self._moments: dict[tuple[int, float], tuple[object, object]] = {}
         if len(scene.lights) > MAX_LIGHTS:
             self.warnings.append(f"{len(scene.lights)} lights: only the first {MAX_LIGHTS} are drawn")
         for material in scene.materials:
@@ -249,12 +259,14 @@ class Renderer:
         self._textures[key] = texture
         return texture
 
-    def _sampler(self, ref: TextureRef, texture):
+    def _sampler(self, ref: TextureRef, texture, base_level: bool = False, trilinear: bool = False):
         t = ref.texture
         min_filter = t.min_filter if t.min_filter is not None else GL_LINEAR_MIPMAP_LINEAR
         mag_filter = t.mag_filter if t.mag_filter is not None else GL_LINEAR
-        if self._conformance_sampling:   # spec §6.5: bilinear, base level only
+        if self._conformance_sampling or base_level:   # spec §6.5: bilinear, base level only
             min_filter = mag_filter = GL_LINEAR
+        if trilinear:   # the far field's moment textures: always their footprint's level
+            min_filter, mag_filter = GL_LINEAR_MIPMAP_LINEAR, GL_LINEAR
         key = (t.wrap_s, t.wrap_t, min_filter, mag_filter)
         sampler = self._samplers.get(key)
         if sampler is None:
@@ -265,10 +277,11 @@ class Renderer:
             self._samplers[key] = sampler
         return sampler
 
-    def _bind_texture(self, program, name: str, ref: TextureRef, srgb: bool, unit: int) -> None:
+    def _bind_texture(self, program, name: str, ref: TextureRef, srgb: bool, unit: int,
+                      base_level: bool = False) -> None:
         texture = self._texture(ref, srgb)
         texture.use(location=unit)
-        self._sampler(ref, texture).use(location=unit)
+        self._sampler(ref, texture, base_level).use(location=unit)
         _set(program, name, unit)
         mirror = name[:-len("Texture")] + "Mirror" if name.endswith("Texture") else name[:-len("texture")] + "mirror"
         _set(program, mirror, mirror_axes(ref))
@@ -305,8 +318,11 @@ class Renderer:
             _set(program, "u_ScratchedAniso_rotation", float(ext.rotation))
             ref = ext.scratch
             if ref is not None and "u_ScratchedAniso_scratchTexture" in program:
-                self._bind_texture(program, "u_ScratchedAniso_scratchTexture", ref, False, unit)
+                self._bind_texture(program, "u_ScratchedAniso_scratchTexture", ref, False, unit,
+                                   base_level=self._scratch_filter == "base")
                 unit += 1
+                if "u_ScratchedAniso_momentsFirst" in program:
+                    unit = self._bind_moments(program, ref, unit)
                 transform = ref.transform
                 r = 0.0 if transform is None else float(transform.rotation)
                 signs = (1.0, 1.0) if transform is None else tuple(
@@ -325,6 +341,33 @@ class Renderer:
                 unit += 1
                 _set(program, "u_Anisotropy_UVTransform", uv_transform(aniso.texture))
                 _set(program, "u_Anisotropy_texCoord", int(aniso.texture.texcoord))
+
+    def _moment_textures(self, ref: TextureRef):
+        """The far field's two moment textures of a scratch map and scale (scratch_moments.py)."""
+        from .scratch_moments import scratch_moments
+
+        key = (id(ref.texture), float(ref.scale))
+        textures = self._moments.get(key)
+        if textures is None:
+            first, second = scratch_moments(ref.texture.image, ref.texture.bits, float(ref.scale))
+            h, w = first.shape[:2]
+            textures = tuple(self.ctx.texture((w, h), m.shape[-1], m.tobytes(), dtype="f4") for m in (first, second))
+            for texture in textures:
+                texture.build_mipmaps()   # a box filter: moments average linearly
+            self._moments[key] = textures
+        return textures
+
+    def _bind_moments(self, program, ref: TextureRef, unit: int) -> int:
+        """Bind the moment textures from ``unit`` on (trilinear, the scratch map's wraps); next free unit."""
+        for name, texture in zip(("u_ScratchedAniso_momentsFirst", "u_ScratchedAniso_momentsSecond"),
+                                 self._moment_textures(ref)):
+            texture.use(location=unit)
+            self._sampler(ref, texture, trilinear=True).use(location=unit)
+            _set(program, name, unit)
+            unit += 1
+        image = ref.texture.image
+        _set(program, "u_ScratchedAniso_scratchSize", (float(image.shape[1]), float(image.shape[0])))
+        return unit
 
     def _bind_lights(self, program, lights: list[Light]) -> None:
         if "u_Light_count" not in program:
@@ -354,7 +397,8 @@ class Renderer:
         use_ibl = settings.use_environment and self._env_source is not None
         return ShadingOptions(settings.technique, settings.deformation, use_ibl, bool(self.scene.lights),
                               ibl_sampling=settings.ibl_sampling, newton_steps=settings.newton_steps,
-                              energy_conserving=settings.energy_conserving)
+                              energy_conserving=settings.energy_conserving,
+                              scratch_filter=settings.scratch_filter)
 
     def draw(self, view: View, settings: RenderSettings, framebuffer=None, size=None) -> None:
         """Draw into ``framebuffer`` (default: the renderer's own at the supersampled size)."""
@@ -371,6 +415,7 @@ class Renderer:
         ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         options = self.shading_options(settings)
         self._conformance_sampling = settings.conformance_sampling
+        self._scratch_filter = settings.scratch_filter
         env = self._gpu_environment() if options.use_ibl else None
         rotation = settings.env_rotation if settings.env_rotation is not None else (
             self._env_source.rotation if self._env_source is not None else 0.0)
@@ -455,6 +500,10 @@ class Renderer:
         for texture in self._textures.values():
             texture.release()
         self._textures.clear()
+        for textures in self._moments.values():
+            for texture in textures:
+                texture.release()
+        self._moments.clear()
         for sampler in self._samplers.values():
             sampler.release()
         self._samplers.clear()

@@ -29,6 +29,9 @@ struct SurfaceParams {
 #if defined(TECHNIQUE_NORMAL_MAP)
     mat3 tilt;           // columns T̃, B̃, ñ of the naive baseline's tilted frame (tiltedFrame)
 #endif
+#if defined(USE_SCRATCH_FARFIELD)
+    float farFieldScale; // mass scale of the widened far-field lobe (farfield.glsl; 1 per texel)
+#endif
 };
 
 // D of the compiled distribution at a disk point pa of the anisotropy frame.
@@ -80,6 +83,9 @@ float D_Deformed(vec3 h, SurfaceParams s)
 #elif defined(MATERIAL_SCRATCHED_ANISOTROPY) && (defined(DEFORMATION_LINEAR) || defined(DEFORMATION_SMOOTH))
     vec3 pz = unwarp(h, s.delta);
     float d = D_Distribution(unrotate2(pz.xy, s.anisotropy), pz.z, s.alpha);
+#if defined(USE_SCRATCH_FARFIELD)
+    d *= s.farFieldScale;   // spec eq. (F8)
+#endif
 #if defined(ENERGY_CONSERVING)
     // Only where D > 0: the factor grows like 1/h.z at the rim and would turn 0 into NaN.
     d = d > 0.0 ? d * energyFactor(h, s.delta, pz.xy) : 0.0;

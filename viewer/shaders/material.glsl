@@ -53,6 +53,14 @@ uniform float u_ScratchedAniso_scratchScale;         // normalTextureInfo.scale
 uniform vec2 u_ScratchedAniso_scratchRotation;       // (cos r, sin r), r = KHR_texture_transform.rotation
 uniform vec2 u_ScratchedAniso_scratchScaleSign;      // signs of KHR_texture_transform.scale
 #endif
+#if defined(HAS_SCRATCH_MAP) && defined(USE_SCRATCH_FARFIELD)
+// The far-field statistics (spec §4.10, viewer/scratch_moments.py): float32 moments of Δ_texel
+// before eq. (21), trilinear with full mip chains, addressed like the scratch texture.
+uniform sampler2D u_ScratchedAniso_momentsFirst;     // (E[Δx], E[Δy])
+uniform sampler2D u_ScratchedAniso_momentsSecond;    // (E[Δx²], E[Δy²], E[ΔxΔy])
+uniform vec2 u_ScratchedAniso_scratchSize;           // base level of the scratch map, texels
+#include "farfield.glsl"
+#endif
 
 #if defined(MATERIAL_ANISOTROPY) && defined(HAS_ANISOTROPY_MAP)
 uniform sampler2D u_Anisotropy_texture;
@@ -82,6 +90,33 @@ vec2 scratchDelta(vec2 uv0, vec2 uv1)
 }
 #endif
 
+#if defined(HAS_SCRATCH_MAP) && defined(USE_SCRATCH_FARFIELD)
+// Footprint blend of spec eq. (F10): 0 up to one texel per pixel (the per-texel Δ, exactly),
+// 1 from two texels per pixel on (the footprint's moments), linear in the level of detail between.
+float farFieldBlend(vec2 uv)
+{
+    vec2 dx = dFdx(uv) * u_ScratchedAniso_scratchSize;
+    vec2 dy = dFdy(uv) * u_ScratchedAniso_scratchSize;
+    float lod = 0.5 * log2(max(max(dot(dx, dx), dot(dy, dy)), 1e-30));   // GL 4.6 eq. (8.7), isotropic
+    return clamp(lod, 0.0, 1.0);
+}
+
+// The statistics of Δ in (T, B) over this fragment's footprint: w.xy = μ, and Σ (returned in
+// sigma); spec eq. (F3), (F4), (F10). At magnification μ is the per-texel Δ and Σ = 0.
+vec2 scratchStatistics(vec2 uv0, vec2 uv1, out vec3 sigma)
+{
+    vec2 uv = slotUV(uv0, uv1, u_ScratchedAniso_scratchTexCoord, u_ScratchedAniso_scratchUVTransform);
+    float blend = farFieldBlend(uv);
+    vec2 texelDelta = scratchDelta(uv0, uv1);
+    vec2 first = sampleSlot(u_ScratchedAniso_momentsFirst, uv, u_ScratchedAniso_scratchMirror).xy;
+    vec3 second = sampleSlot(u_ScratchedAniso_momentsSecond, uv, u_ScratchedAniso_scratchMirror).xyz;
+    vec2 rotation = u_ScratchedAniso_scratchRotation, signs = u_ScratchedAniso_scratchScaleSign;
+    sigma = blend * rotateCovariance(scratchCovariance(first, second), rotation, signs);
+    vec2 mu = !any(isinf(first)) && !any(isnan(first)) ? rotateDelta(first, rotation, signs) : vec2(0.0);
+    return clampDelta(mix(texelDelta, mu, blend));
+}
+#endif
+
 MaterialInputs materialInputs(vec2 uv0, vec2 uv1)
 {
     vec4 baseColor = u_Material_baseColorFactor;
@@ -105,7 +140,10 @@ MaterialInputs materialInputs(vec2 uv0, vec2 uv1)
         slotUV(uv0, uv1, u_Anisotropy_texCoord, u_Anisotropy_UVTransform), u_Anisotropy_mirror).rgb);
 #endif
     vec2 delta = vec2(0.0);
-#if defined(HAS_SCRATCH_MAP)
+#if defined(HAS_SCRATCH_MAP) && defined(USE_SCRATCH_FARFIELD)
+    vec3 sigma;
+    delta = scratchStatistics(uv0, uv1, sigma);
+#elif defined(HAS_SCRATCH_MAP)
     delta = scratchDelta(uv0, uv1);
 #endif
     vec3 emissive = u_Material_emissiveFactor;
@@ -121,5 +159,9 @@ MaterialInputs materialInputs(vec2 uv0, vec2 uv1)
                           u_Material_occlusionMirror).r;
     occlusion = 1.0 + u_Material_occlusionStrength * (ao - 1.0);
 #endif
-    return composeMaterial(baseColor, metallic, roughness, directionStrength, delta, emissive, occlusion);
+    MaterialInputs m = composeMaterial(baseColor, metallic, roughness, directionStrength, delta, emissive, occlusion);
+#if defined(HAS_SCRATCH_MAP) && defined(USE_SCRATCH_FARFIELD)
+    farFieldLobe(m.surface, sigma);   // once per fragment: every light and the environment see it
+#endif
+    return m;
 }

@@ -77,6 +77,9 @@ MaterialInputs composeMaterial(vec4 baseColor, float metallic, float roughness, 
 #endif
 
     m.surface.delta = delta;
+#if defined(USE_SCRATCH_FARFIELD)
+    m.surface.farFieldScale = 1.0;   // material.glsl widens the lobe per fragment (farfield.glsl)
+#endif
 #if defined(TECHNIQUE_NORMAL_MAP)
     m.surface.tilt = tiltedFrame(m.surface.delta);
 #endif

@@ -1,0 +1,22 @@
+"""The far-field model of the scratch map (spec §4.10), float64 numpy: an optional rendering
+technique, not part of the normative model.
+
+A minified scratch map puts many texels under one pixel. The normative pixel is the footprint
+average of D(T⁻¹(h; Δ)) over the Δ of those texels; mipmapping the encoded normals instead averages
+Δ towards 0 and the scratches vanish. The far-field model keeps the first and second moments of Δ
+per mip level (:mod:`.moments`, as LEAN mapping keeps those of normal slopes) and evaluates the
+expectation E_Δ[D(T⁻¹(h; Δ))] for Δ ~ N(μ, Σ) in closed form (:mod:`.lobe`): the distribution of
+the same family, widened by Σ (Toksvig's idea, exact for Gaussian lobes), then shifted by μ through
+the spec's own warp, so that Σ = 0 is exactly the per-texel deformation.
+
+This package lives apart from ``conformance/model`` on purpose: the stored references carry a
+hash of that folder, and nothing here changes the normative pixel. The viewer's GLSL twin is
+``viewer/shaders/farfield.glsl`` (same names: ``d_far_field`` ↔ ``D_FarField``).
+"""
+
+from .lobe import (LOBE_PRECISION_SCALE, d_far_field, far_field_lobe, far_field_scale, lobe_precision,
+                   symmetric_eigen2)
+from .moments import covariance, delta_moments, moment_mip_chain, transform_moments
+
+__all__ = ["LOBE_PRECISION_SCALE", "covariance", "d_far_field", "delta_moments", "far_field_lobe",
+           "far_field_scale", "lobe_precision", "moment_mip_chain", "symmetric_eigen2", "transform_moments"]

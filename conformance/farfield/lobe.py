@@ -1,0 +1,157 @@
+"""The far-field lobe: E_Δ[D(T⁻¹(h; Δ))] for Δ ~ N(μ, Σ) in closed form; spec §4.10 eq. (F5)–(F9).
+
+Near its centre every distribution of spec §3.2 is Gaussian-like in the disk point p, with a
+precision matrix P = diag(p_x, p_y) in the anisotropy frame (eq. (F5)): Ashikhmin–Shirley
+P = diag(e_x, e_y), Ward 2/α² (both the curvature of −log D at the centre), GGX 2/α² (see
+LOBE_PRECISION_SCALE). Near the lobe centre the warps are a shift, T⁻¹(p'; Δ) ≈ p' − Δ, so the expectation over Δ ~ N(μ, Σ) is the
+lobe convolved with N(0, Σ) and shifted by μ. Convolving Gaussians adds covariances (Toksvig 2005;
+LEAN mapping, Olano & Baker 2010): P' = (P⁻¹ + Σ_a)⁻¹, eq. (F6), written without P⁻¹ so that
+e = 0 stays finite. P' is eigen-decomposed (eq. (F7), one Jacobi rotation) into new widths and a
+rotation φ added to the material's θ; the far-field D is the distribution of the same family
+with those parameters, renormalized to keep ∫D dA (eq. (F8)), evaluated through the spec's own
+warp with Δ = μ (eq. (F9)). Σ = 0 gives P' = P, φ = 0 and scale 1: exactly D(T⁻¹(h; μ)).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model._common import as_real, quiet
+from ..model.distributions import ALPHA_MIN, d_ashikhmin_shirley, d_ggx, d_ward
+from ..model.warp import d_deformed
+
+#: k of eq. (F5): precision p = k / α² for Ward and GGX (Ashikhmin–Shirley: p = e). Ward's
+#: exp(−x²/α²) has variance α²/2. GGX takes the same k (α² + 2σ², as in specular antialiasing):
+#: the curvature match of (1 + x²/α²)⁻², 4/α², measured about twice the L1 error (spec §4.10).
+LOBE_PRECISION_SCALE = {"ashikhmin-shirley": 1.0, "ward": 2.0, "ggx": 2.0}
+#: Widths past 1 leave the range of spec §3.2 (α ∈ (0, 1]); at α = 1 GGX is uniform on the disk.
+ALPHA_MAX = 1.0
+
+_DISTRIBUTIONS = {"ashikhmin-shirley": d_ashikhmin_shirley, "ward": d_ward, "ggx": d_ggx}
+
+
+def _check(distribution):
+    if distribution not in LOBE_PRECISION_SCALE:
+        raise ValueError(f"distribution {distribution!r} is not one of {tuple(LOBE_PRECISION_SCALE)}")
+
+
+@quiet
+def lobe_precision(distribution, params):
+    """The centre precision (p_x, p_y) of eq. (F5) in the anisotropy frame.
+
+    params : (..., 2) float64: (e_x, e_y) Ashikhmin–Shirley, (α_x, α_y) Ward, (α_t, α_b) GGX
+    (widths floored at α_min as spec §3.2 does). Returns (..., 2) float64.
+    """
+    _check(distribution)
+    params = as_real(params)
+    if distribution == "ashikhmin-shirley":
+        return np.maximum(params, 0.0)
+    alpha = np.maximum(params, ALPHA_MIN)
+    return LOBE_PRECISION_SCALE[distribution] / (alpha * alpha)
+
+
+@quiet
+def symmetric_eigen2(a, b, d):
+    """Eigen-decomposition of [[a, b], [b, d]] by one Jacobi rotation; spec eq. (F7).
+
+    Returns (λ_x, λ_y, cos φ, sin φ) with R(φ)ᵀ A R(φ) = diag(λ_x, λ_y) and |φ| ≤ π/4: the axes
+    are never swapped, so b = 0 gives φ = 0 and (λ_x, λ_y) = (a, d) exactly (no pop at Σ = 0).
+    t = tan φ is the root of t² − 2τt − 1 = 0, τ = (a − d)/(2b), of smaller magnitude, formed as
+    2b·sgn(a − d)/(|a − d| + √((a − d)² + 4b²)) (no division by b; sgn(0) = +1).
+    """
+    a, b, d = as_real(a, b, d)
+    diff = a - d
+    sign = np.where(diff < 0.0, -1.0, 1.0)
+    denominator = np.abs(diff) + np.hypot(diff, 2.0 * b)
+    t = np.where(denominator > 0.0, 2.0 * b * sign / np.where(denominator > 0.0, denominator, 1.0), 0.0)
+    c = 1.0 / np.sqrt(1.0 + t * t)
+    return a + b * t, d - b * t, c, t * c
+
+
+def _as_mass(e):
+    """∫ D_AS dA = √((e_x+1)(e_y+1)/((e_x+2)(e_y+2))) (spec §3.2, Normalization)."""
+    return np.sqrt((e[..., 0] + 1.0) * (e[..., 1] + 1.0) / ((e[..., 0] + 2.0) * (e[..., 1] + 2.0)))
+
+
+@quiet
+def far_field_lobe(distribution, params, rotation, sigma):
+    """The widened lobe of eq. (F6)–(F8): new parameters, new rotation and the mass scale.
+
+    Parameters
+    ----------
+    distribution : {"ashikhmin-shirley", "ward", "ggx"}
+    params : (..., 2) float64, the material's (e_x, e_y) or (α_x, α_y)
+    rotation : float or (...) float64, the anisotropy rotation θ (radians)
+    sigma : (..., 3) float64, (Σxx, Σyy, Σxy) of Δ in (T, B) (PSD: :func:`.moments.covariance`)
+
+    Returns
+    -------
+    params' : (..., 2) float64, rotation' : (...) float64, scale : (...) float64
+        scale is f(e)/f(e') with f = ∫D_AS dA for Ashikhmin–Shirley (Ward and GGX keep
+        ∫D dA = 1 by their own normalization: 1).
+    """
+    _check(distribution)
+    params, rotation, sigma = as_real(params, rotation, sigma)
+    precision = lobe_precision(distribution, params)
+    px, py = precision[..., 0], precision[..., 1]
+    # Σ in the anisotropy frame: R(−θ) Σ R(θ).
+    c, s = np.cos(rotation), np.sin(rotation)
+    sxx, syy, sxy = sigma[..., 0], sigma[..., 1], sigma[..., 2]
+    axx = c * c * sxx + 2.0 * c * s * sxy + s * s * syy
+    ayy = s * s * sxx - 2.0 * c * s * sxy + c * c * syy
+    axy = (c * c - s * s) * sxy + c * s * (syy - sxx)
+    # P' = (P⁻¹ + Σ_a)⁻¹ = P (I + Σ_a P)⁻¹, eq. (F6); det ≥ 1 for PSD Σ.
+    det = (1.0 + axx * px) * (1.0 + ayy * py) - axy * axy * px * py
+    det = np.maximum(det, 1.0)
+    qxx = px * (1.0 + ayy * py) / det
+    qyy = py * (1.0 + axx * px) / det
+    qxy = -px * py * axy / det
+    lx, ly, cphi, sphi = symmetric_eigen2(qxx, qxy, qyy)
+    lx, ly = np.maximum(lx, 0.0), np.maximum(ly, 0.0)
+    new_rotation = rotation + np.arctan2(sphi, cphi)
+    if distribution == "ashikhmin-shirley":
+        new_params = np.stack((lx, ly), axis=-1)
+        scale = _as_mass(np.maximum(params, 0.0)) / _as_mass(new_params)
+    else:
+        k = LOBE_PRECISION_SCALE[distribution]
+        lx, ly = np.maximum(lx, k), np.maximum(ly, k)   # α' ≤ ALPHA_MAX = 1
+        new_params = np.stack((np.sqrt(k / lx), np.sqrt(k / ly)), axis=-1)
+        at_zero = np.all(sigma == 0.0, axis=-1)[..., None]
+        new_params = np.where(at_zero, np.maximum(params, ALPHA_MIN), new_params)  # Σ = 0: the very same α
+        scale = np.ones(np.shape(lx))
+    return new_params, new_rotation, scale
+
+
+def far_field_scale(distribution, params, rotation, sigma):
+    """Only the mass scale of :func:`far_field_lobe` (for tests and reports)."""
+    return far_field_lobe(distribution, params, rotation, sigma)[2]
+
+
+@quiet
+def d_far_field(h, mu, sigma, distribution, params, rotation=0.0, mode="linear", energy_conserving=False):
+    """The far-field deformed distribution, eq. (F9): scale · D_{params'}(R(−θ') U(p'; μ)).
+
+    Parameters
+    ----------
+    h : (..., 3) float64, unit half vector in the tangent frame
+    mu : (..., 2) float64, mean Δ in (T, B), |μ| ≤ 0.99
+    sigma : (..., 3) float64, covariance of Δ in (T, B), PSD
+    distribution, params, rotation : the material's lobe (as :func:`far_field_lobe`)
+    mode : {"none", "linear", "smooth"}: the warp that shifts the lobe by μ ("none": no scratch
+        map in effect, the undeformed D; μ and Σ are ignored)
+    energy_conserving : the spec's flag: the energy factor of eq. (31) for Δ = μ
+
+    Returns
+    -------
+    (...) float64; Σ = 0 gives exactly the per-texel d_deformed(h, μ, …).
+    """
+    _check(distribution)
+    h, mu, sigma = as_real(h, mu, sigma)
+    d = _DISTRIBUTIONS[distribution]
+    params = as_real(params)
+    if mode == "none":
+        return d_deformed(h, np.zeros_like(mu), lambda p: d(p, params[..., 0], params[..., 1]), "none", rotation)
+    new_params, new_rotation, scale = far_field_lobe(distribution, params, rotation, sigma)
+    value = d_deformed(h, mu, lambda p: d(p, new_params[..., 0], new_params[..., 1]), mode, new_rotation,
+                       energy_conserving)
+    return scale * value

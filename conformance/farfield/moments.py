@@ -1,0 +1,137 @@
+"""Moments of the scratch perturbation Δ per mip level; spec §4.10 eq. (F1)–(F3).
+
+LEAN mapping (Olano & Baker 2010) keeps, per texel, the first and second moments of the normal's
+slopes, because moments average linearly: the box filter of a mip chain (or any linear texture
+filter) of E[Δ] and E[ΔΔᵀ] is again the mean and second moment of Δ over the filter's footprint,
+and Σ = E[ΔΔᵀ] − μμᵀ is its covariance. Filtering the encoded normal instead and decoding the
+average gives neither.
+
+Conventions: ``delta`` is a (H, W, 2) float64 image of the decoded, scaled and clamped Δ_texel of
+spec eq. (18), (19), (22), *before* the KHR_texture_transform rotation and mirror of eq. (21)
+(:func:`transform_moments` applies those to the statistics). Second moments are stored as
+(E[Δx²], E[Δy²], E[ΔxΔy]) and covariances as (Σxx, Σyy, Σxy).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model._common import as_real, quiet
+
+
+@quiet
+def delta_moments(delta):
+    """First and second moments of one Δ image, per texel; spec eq. (F1).
+
+    Parameters
+    ----------
+    delta : (H, W, 2) float64
+        Δ_texel per base texel (eq. (18)–(22) without the rotation of eq. (21)). A non-finite
+        texel counts as invalid and contributes Δ = 0, as eq. (19) maps invalid texels.
+
+    Returns
+    -------
+    first : (H, W, 2) float64, (Δx, Δy)
+    second : (H, W, 3) float64, (Δx², Δy², ΔxΔy)
+    """
+    delta = as_real(delta)
+    finite = np.all(np.isfinite(delta), axis=-1, keepdims=True)
+    delta = np.where(finite, delta, 0.0)
+    x, y = delta[..., 0], delta[..., 1]
+    return delta.copy(), np.stack((x * x, y * y, x * y), axis=-1)
+
+
+def _box_halve(image):
+    """One level down: floor(size/2) per axis (at least 1), each new texel the mean of its block.
+
+    Even sizes give the 2×2 box of a GL mip chain; an odd axis gives its last block 3 texels, so
+    every base texel is counted once and the level's mean equals the base level's.
+    """
+    for axis in (0, 1):
+        n = image.shape[axis]
+        if n == 1:
+            continue
+        half = n // 2
+        starts = np.arange(half) * 2
+        counts = np.full(half, 2.0)
+        counts[-1] = n - starts[-1]
+        image = np.add.reduceat(image, starts, axis=axis)
+        shape = [1] * image.ndim
+        shape[axis] = half
+        image = image / counts.reshape(shape)
+    return image
+
+
+def moment_mip_chain(image):
+    """The mip chain of a moment image by box averaging; spec eq. (F2).
+
+    Parameters
+    ----------
+    image : (H, W, C) float64
+        A moment image of :func:`delta_moments` (first or second moments, or both stacked).
+
+    Returns
+    -------
+    list of (H_k, W_k, C) float64
+        Level 0 is ``image``; each next level halves each side (floor, at least 1) down to 1 × 1.
+    """
+    levels = [as_real(image)]
+    while max(levels[-1].shape[:2]) > 1:
+        levels.append(_box_halve(levels[-1]))
+    return levels
+
+
+@quiet
+def covariance(first, second):
+    """Σ = E[ΔΔᵀ] − μμᵀ, clamped to the positive semi-definite cone; spec eq. (F3).
+
+    Rounding (float32 or float16 moments, a filter's weights) can leave the difference slightly
+    indefinite: the variances are raised to ≥ 0 and the covariance limited to
+    |Σxy| ≤ √(Σxx Σyy). Non-finite inputs give Σ = 0 (the per-texel model).
+
+    Parameters
+    ----------
+    first : (..., 2) float64, (E[Δx], E[Δy])
+    second : (..., 3) float64, (E[Δx²], E[Δy²], E[ΔxΔy])
+
+    Returns
+    -------
+    (..., 3) float64, (Σxx, Σyy, Σxy)
+    """
+    first, second = as_real(first, second)
+    mx, my = first[..., 0], first[..., 1]
+    sxx = np.maximum(second[..., 0] - mx * mx, 0.0)
+    syy = np.maximum(second[..., 1] - my * my, 0.0)
+    limit = np.sqrt(sxx * syy)
+    sxy = np.clip(second[..., 2] - mx * my, -limit, limit)
+    sigma = np.stack((sxx, syy, sxy), axis=-1)
+    finite = np.all(np.isfinite(sigma), axis=-1, keepdims=True) & np.all(np.isfinite(first), axis=-1, keepdims=True)
+    return np.where(finite, sigma, 0.0)
+
+
+@quiet
+def transform_moments(mu, sigma, rotation=0.0, scale_sign=(1.0, 1.0)):
+    """The statistics in (T, B): μ' = M μ, Σ' = M Σ Mᵀ with M = diag(sgn s) R(−r); spec eq. (21), (F4).
+
+    Eq. (21) turns every texel's Δ by the same linear map M, so the mean turns with M and the
+    covariance with M · Mᵀ; the |Δ| clamp of eq. (22) commutes with M (M is orthogonal).
+
+    Parameters
+    ----------
+    mu : (..., 2) float64
+    sigma : (..., 3) float64, (Σxx, Σyy, Σxy)
+    rotation : float, KHR_texture_transform.rotation (radians)
+    scale_sign : (2,) signs of KHR_texture_transform.scale
+
+    Returns
+    -------
+    mu' : (..., 2) float64, sigma' : (..., 3) float64
+    """
+    mu, sigma = as_real(mu, sigma)
+    c, s = np.cos(rotation), np.sin(rotation)
+    sx, sy = float(np.sign(scale_sign[0]) or 1.0), float(np.sign(scale_sign[1]) or 1.0)
+    m = np.array([[c * sx, s * sx], [-s * sy, c * sy]])  # diag(sx, sy) · R(−r)
+    mu_t = mu @ m.T
+    big = np.stack((np.stack((sigma[..., 0], sigma[..., 2]), -1), np.stack((sigma[..., 2], sigma[..., 1]), -1)), -2)
+    turned = m @ big @ m.T
+    return mu_t, np.stack((turned[..., 0, 0], turned[..., 1, 1], turned[..., 0, 1]), axis=-1)

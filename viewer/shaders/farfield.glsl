@@ -1,0 +1,102 @@
+// The far-field model of the scratch map (optional technique, spec §4.10): the statistics of Δ
+// over a pixel footprint (μ, Σ) fold into the lobe, E_Δ[D(T⁻¹(h; Δ))] ≈ D_{widened}(T⁻¹(h; μ)).
+// The float64 twin is conformance/farfield (same names: covariance ↔ scratchCovariance,
+// far_field_lobe ↔ farFieldLobe, d_far_field ↔ D_FarField). No uniforms; compiled only with
+// USE_SCRATCH_FARFIELD, after lobe.glsl (SurfaceParams, D_Deformed).
+
+#if !defined(USE_SCRATCH_FARFIELD)
+#error "farfield.glsl needs USE_SCRATCH_FARFIELD"
+#endif
+
+#include "math.glsl"
+#include "lobe.glsl"
+
+// k of spec eq. (F5): centre precision k/α² of Ward (exp(−x²/α²): variance α²/2) and GGX (the
+// α² + 2σ² of specular antialiasing; the curvature match 4/α² measured twice the L1 error,
+// spec §4.10); Ashikhmin–Shirley's precision is e itself.
+#if defined(DISTRIBUTION_WARD) || defined(DISTRIBUTION_GGX)
+const float LOBE_PRECISION_SCALE = 2.0;
+#endif
+
+// Σ = E[ΔΔᵀ] − μμᵀ as (Σxx, Σyy, Σxy), clamped to the PSD cone; spec eq. (F3). Filtering and
+// float rounding can leave the difference slightly indefinite; non-finite statistics give Σ = 0.
+vec3 scratchCovariance(vec2 first, vec3 second)
+{
+    float sxx = max(second.x - first.x * first.x, 0.0);
+    float syy = max(second.y - first.y * first.y, 0.0);
+    float limit = sqrt(sxx * syy);
+    float sxy = clamp(second.z - first.x * first.y, -limit, limit);
+    vec3 sigma = vec3(sxx, syy, sxy);
+    bool finite = !any(isnan(sigma)) && !any(isinf(sigma)) && !any(isnan(first)) && !any(isinf(first));
+    return finite ? sigma : vec3(0.0);
+}
+
+// Σ' = M Σ Mᵀ with M = diag(sgn s) R(−r), the map that eq. (21) applies to every Δ; spec eq. (F4).
+vec3 rotateCovariance(vec3 sigma, vec2 rotation, vec2 scaleSign)
+{
+    vec2 row0 = vec2(rotation.x, rotation.y) * scaleSign.x;    // M = [[c, s], [−s, c]] · signs
+    vec2 row1 = vec2(-rotation.y, rotation.x) * scaleSign.y;
+    mat2 s = mat2(sigma.x, sigma.z, sigma.z, sigma.y);
+    vec2 s0 = s * row0, s1 = s * row1;                          // Σ is symmetric: Σ rowᵢ
+    return vec3(dot(row0, s0), dot(row1, s1), dot(row0, s1));
+}
+
+// Eigen-decomposition of [[a, b], [b, d]] by one Jacobi rotation, |φ| ≤ π/4 (axes never swap,
+// so b = 0 gives φ = 0 exactly); spec eq. (F7). Returns (λx, λy, cos φ, sin φ).
+vec4 symmetricEigen2(float a, float b, float d)
+{
+    float diff = a - d;
+    float denominator = abs(diff) + sqrt(diff * diff + 4.0 * b * b);
+    float t = denominator > 0.0 ? 2.0 * b * (diff < 0.0 ? -1.0 : 1.0) / denominator : 0.0;
+    float c = inversesqrt(1.0 + t * t);
+    return vec4(a + b * t, d - b * t, c, t * c);
+}
+
+#if defined(DISTRIBUTION_ASHIKHMIN_SHIRLEY)
+// ∫ D_AS dA of spec §3.2 (Normalization).
+float massAshikhminShirley(vec2 e)
+{
+    return sqrt((e.x + 1.0) * (e.y + 1.0) / ((e.x + 2.0) * (e.y + 2.0)));
+}
+#endif
+
+// The widened lobe of spec eq. (F5)–(F8) for Σ in (T, B): new widths, new rotation and the mass
+// scale, written into s (s.delta, the shift μ, is untouched). P' = P (I + Σ_a P)⁻¹ needs no P⁻¹,
+// so e = 0 stays finite; det ≥ 1 for PSD Σ.
+void farFieldLobe(inout SurfaceParams s, vec3 sigma)
+{
+#if defined(DISTRIBUTION_ASHIKHMIN_SHIRLEY)
+    vec2 lobePrecision = max(s.alpha, vec2(0.0));
+#else
+    vec2 lobePrecision = LOBE_PRECISION_SCALE / (s.alpha * s.alpha);   // α ≥ α_min (composeMaterial)
+#endif
+    vec2 cs = s.anisotropy;
+    float axx = cs.x * cs.x * sigma.x + 2.0 * cs.x * cs.y * sigma.z + cs.y * cs.y * sigma.y;
+    float ayy = cs.y * cs.y * sigma.x - 2.0 * cs.x * cs.y * sigma.z + cs.x * cs.x * sigma.y;
+    float axy = (cs.x * cs.x - cs.y * cs.y) * sigma.z + cs.x * cs.y * (sigma.y - sigma.x);
+    float det = max((1.0 + axx * lobePrecision.x) * (1.0 + ayy * lobePrecision.y)
+                    - axy * axy * lobePrecision.x * lobePrecision.y, 1.0);
+    float qxx = lobePrecision.x * (1.0 + ayy * lobePrecision.y) / det;
+    float qyy = lobePrecision.y * (1.0 + axx * lobePrecision.x) / det;
+    float qxy = -lobePrecision.x * lobePrecision.y * axy / det;
+    vec4 eigen = symmetricEigen2(qxx, qxy, qyy);
+    s.anisotropy = rotate2(eigen.zw, cs);     // θ' = θ + φ
+#if defined(DISTRIBUTION_ASHIKHMIN_SHIRLEY)
+    vec2 e = max(eigen.xy, vec2(0.0));
+    s.farFieldScale = massAshikhminShirley(max(s.alpha, vec2(0.0))) / massAshikhminShirley(e);
+    s.alpha = e;
+#else
+    // α' = √(k/λ) ≤ 1 (spec §3.2's range); Ward and GGX keep ∫D dA = 1 by their normalization.
+    vec2 lambda = max(eigen.xy, vec2(LOBE_PRECISION_SCALE));
+    s.alpha = (sigma == vec3(0.0)) ? s.alpha : sqrt(LOBE_PRECISION_SCALE / lambda);
+    s.farFieldScale = 1.0;
+#endif
+}
+
+// The far-field deformed distribution, spec eq. (F9): D' of the widened lobe shifted by μ = s.delta
+// through the compiled warp (× the energy factor when flagged). Σ = 0 is D_Deformed(h, s).
+float D_FarField(vec3 h, SurfaceParams s, vec3 sigma)
+{
+    farFieldLobe(s, sigma);
+    return D_Deformed(h, s);
+}
