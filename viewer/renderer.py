@@ -349,7 +349,8 @@ class Renderer:
         key = (id(ref.texture), float(ref.scale))
         textures = self._moments.get(key)
         if textures is None:
-            first, second = scratch_moments(ref.texture.image, ref.texture.bits, float(ref.scale))
+            t = ref.texture
+            first, second = scratch_moments(t.image, t.bits, float(ref.scale), t.wrap_s == REPEAT, t.wrap_t == REPEAT)
             h, w = first.shape[:2]
             textures = tuple(self.ctx.texture((w, h), m.shape[-1], m.tobytes(), dtype="f4") for m in (first, second))
             for texture in textures:

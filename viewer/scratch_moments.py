@@ -1,8 +1,11 @@
 """The far-field statistics of a scratch map, computed when the texture is loaded (spec §4.10).
 
-Per base texel the viewer decodes the clamped perturbation Δ_texel of spec eq. (18), (19), (22)
-(before the texture-transform rotation and mirror of eq. (21): the shader turns the statistics,
-farfield.glsl) and uploads two float32 textures, the first moments (Δx, Δy) and the second
+Per base texel the viewer decodes the clamped perturbation Δ of spec eq. (18), (19), (22) (before
+the texture-transform rotation and mirror of eq. (21): the shader turns the statistics,
+farfield.glsl) at S × S points of the texel's cell of the *bilinear reconstruction* (the field
+that the reference renderer's rays see, spec §6.5: for a map of independent texels it has about
+(2/3)² of the texels' variance, so texel moments would over-widen the lobe 2.25×), averages their
+moments over the cell, and uploads two float32 textures, the first moments (Δx, Δy) and the second
 moments (Δx², Δy², ΔxΔy, 0), whose mip chains GL builds by box filtering: moments average
 linearly, so every level holds the mean and second moment of Δ over its footprint (LEAN mapping,
 Olano & Baker 2010). No glTF property is involved: the statistics come from the scratch map and
@@ -28,8 +31,11 @@ MOMENT_MAX_SIZE = 2048
 SCRATCH_MIN_LENGTH2 = 0.25
 #: Spec eq. (22): |Δ| ≤ 0.99.
 DELTA_MAX = 0.99
-#: Rows decoded at once: bounds the float32 temporaries to ~100 MB for a 16384-wide map.
-_ROWS_PER_CHUNK = 256
+#: Points per texel and axis at which the bilinear reconstruction is decoded (offsets (k + ½)/S − ½
+#: texel from the centre); maps reduced by f use S/f (at least 1).
+SUBSAMPLES = 4
+#: Reconstruction points decoded at once: bounds the float32 temporaries to ~200 MB.
+_POINTS_PER_CHUNK = 1 << 22
 
 
 def texel_deltas(texels: np.ndarray, bits: int, scale: float) -> np.ndarray:
@@ -73,7 +79,32 @@ def _block_mean(image: np.ndarray, factor: int) -> np.ndarray:
     return image
 
 
-def scratch_moments(texels: np.ndarray, bits: int, scale: float) -> tuple[np.ndarray, np.ndarray]:
+def _upsample(unorm: np.ndarray, axis: int, points: int, repeat: bool, padded: bool = False) -> np.ndarray:
+    """Bilinear values at ``points`` offsets per texel along ``axis`` (float32).
+
+    With ``padded`` the first and last entries along the axis are neighbours only (the chunk's
+    halo rows) and are dropped; otherwise the neighbours past the edges wrap (REPEAT) or repeat
+    the edge texel (CLAMP_TO_EDGE, and MIRRORED_REPEAT, whose mirror image of texel −1 is texel 0).
+    """
+    a = np.moveaxis(unorm, axis, 0)
+    if padded:
+        prev, cur, nxt = a[:-2], a[1:-1], a[2:]
+    elif repeat:
+        prev, cur, nxt = np.roll(a, 1, axis=0), a, np.roll(a, -1, axis=0)
+    else:
+        prev = np.concatenate((a[:1], a[:-1]))
+        cur, nxt = a, np.concatenate((a[1:], a[-1:]))
+    outs = []
+    for k in range(points):
+        offset = np.float32((k + 0.5) / points - 0.5)
+        outs.append(cur + offset * (cur - prev) if offset < 0 else cur + offset * (nxt - cur))
+    stacked = np.stack(outs, axis=1)                       # (n, points, ...)
+    merged = stacked.reshape((stacked.shape[0] * points,) + stacked.shape[2:])
+    return np.moveaxis(merged, 0, axis)
+
+
+def scratch_moments(texels: np.ndarray, bits: int, scale: float, repeat_s: bool = True,
+                    repeat_t: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """The base levels of the two moment textures of a scratch map.
 
     Parameters
@@ -81,6 +112,8 @@ def scratch_moments(texels: np.ndarray, bits: int, scale: float) -> tuple[np.nda
     texels : (H, W, C) uint8 or uint16, the stored scratch map (row 0 = the image's first row)
     bits : 8 or 16
     scale : normalTextureInfo.scale of the material's scratch texture
+    repeat_s, repeat_t : the sampler wraps (REPEAT) along u and v; otherwise the reconstruction
+        clamps at the edges
 
     Returns
     -------
@@ -91,14 +124,23 @@ def scratch_moments(texels: np.ndarray, bits: int, scale: float) -> tuple[np.nda
     if texels.ndim == 2:
         texels = texels[..., None]
     h, w = texels.shape[:2]
+    if texels.shape[-1] < 3:
+        texels = np.repeat(texels[..., :1], 3, axis=-1)
     factor = reduction_factor(w, h)
-    step = max(factor, (_ROWS_PER_CHUNK // factor) * factor)
+    points = max(1, SUBSAMPLES // factor)
+    rows_per_chunk = max(1, _POINTS_PER_CHUNK // (w * points * points))
+    step = max(factor, (rows_per_chunk // factor) * factor)
+    maximum = np.float32((1 << bits) - 1)
     firsts, seconds = [], []
     for row in range(0, h, step):
-        delta = texel_deltas(texels[row:row + step], bits, scale)
+        rows = np.arange(row - 1, min(row + step, h) + 1)
+        rows = np.mod(rows, h) if repeat_t else np.clip(rows, 0, h - 1)
+        unorm = texels[rows, :, :3].astype(np.float32) / maximum     # the chunk with one halo row each side
+        field = _upsample(_upsample(unorm, 1, points, repeat_s), 0, points, repeat_t, padded=True)
+        delta = texel_deltas(field * maximum, bits, scale)  # decode at each reconstruction point
         x, y = delta[..., 0], delta[..., 1]
         second = np.stack((x * x, y * y, x * y, np.zeros_like(x)), axis=-1)
-        firsts.append(_block_mean(delta, factor))
-        seconds.append(_block_mean(second, factor))
+        firsts.append(_block_mean(delta, factor * points))
+        seconds.append(_block_mean(second, factor * points))
     return (np.ascontiguousarray(np.concatenate(firsts), np.float32),
             np.ascontiguousarray(np.concatenate(seconds), np.float32))

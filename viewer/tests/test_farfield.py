@@ -1,0 +1,260 @@
+"""The far-field scratch filter (spec §4.10) in the viewer: continuity with the per-texel model at
+1:1, the expected dulling at strong minification, the load-time moments against the float64
+model, and the GLSL far-field lobe against burnish.conformance.farfield on probe points.
+
+Scene: a camera-facing quad (N = +Z, T at 0.4 rad, bitangent sign −1) under one directional
+light near the view direction, carrying a random scratch map (i.i.d. texels, Δ of a few tenths)
+tiled K times across it behind a rotated, mirrored KHR_texture_transform, so eq. (21) acts on
+the statistics. Small images (64²): each render takes well under a second on llvmpipe.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from burnish.conformance.farfield import covariance, d_far_field, delta_moments, far_field_lobe, moment_mip_chain
+from burnish.conformance.model.lookup import bilinear
+from burnish.conformance.model.texels import clamp_delta, decode_texel, delta_from_normal
+from burnish.scene.model import (CLAMP_TO_EDGE, REPEAT, Instance, Light, Material, Primitive, ScratchedAnisotropy,
+                                 Scene, Texture, TextureRef, TextureTransform)
+from burnish.viewer.camera import View, look_at, perspective
+from burnish.viewer.programs import DISTRIBUTION_DEFINES, SHADER_DIR, ProgramCache
+from burnish.viewer.renderer import Renderer, RenderSettings
+from burnish.viewer.scratch_moments import scratch_moments
+
+from .conftest import TEST_SHADERS
+
+SIZE = 64
+MAP_SIZE = 16
+EYE = np.array([0.0, 0.0, 3.0])
+YFOV = 0.6                 # the quad [-0.8, 0.8]² fills the 64² view from z = 3
+HALF = 0.8
+UV_ROTATION = 0.7
+UV_SCALE = (-1.0, 1.0)     # mirrors Δ.x (spec eq. (21))
+SCRATCH_SCALE = 1.3
+EXPONENTS = (60.0, 600.0)
+EXT_ROTATION = 0.3
+
+
+def random_scratch_map(seed=7, size=MAP_SIZE) -> np.ndarray:
+    """(size, size, 3) uint16 texels whose Δ are correlated Gaussians, σ ≈ (0.12, 0.05), mean (0.05, 0)."""
+    rng = np.random.default_rng(seed)
+    x = 0.05 + 0.12 * rng.standard_normal((size, size))
+    y = 0.4 * (x - 0.05) + 0.05 * rng.standard_normal((size, size))
+    z = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))
+    return np.round((np.stack((x, y, z), -1) + 1.0) * 0.5 * 65535.0).astype(np.uint16)
+
+
+def scene(repeats: float, texels: np.ndarray) -> Scene:
+    t = np.array([np.cos(0.4), np.sin(0.4), 0.0])
+    p = np.array([[-HALF, -HALF, 0], [HALF, -HALF, 0], [HALF, HALF, 0], [-HALF, HALF, 0]], np.float32)
+    uv = ((p[:, :2] + HALF) / (2 * HALF) * repeats).astype(np.float32)
+    quad = Primitive(positions=p, indices=np.array([0, 1, 2, 0, 2, 3], np.uint32),
+                     normals=np.tile((0.0, 0.0, 1.0), (4, 1)).astype(np.float32),
+                     tangents=np.tile(np.append(t, -1.0), (4, 1)).astype(np.float32), texcoords=[uv], material=0)
+    ref = TextureRef(Texture(texels, name="random scratches"), 0, SCRATCH_SCALE,
+                     TextureTransform((0.0, 0.0), UV_ROTATION, UV_SCALE))
+    ext = ScratchedAnisotropy(distribution="ashikhmin-shirley", exponents=EXPONENTS, rotation=EXT_ROTATION,
+                              deformation="linear", scratch=ref)
+    material = Material(base_color=(0.9, 0.9, 0.9, 1.0), metallic=1.0, roughness=0.5, scratched=ext)
+    to_light = np.array([0.06, 0.03, 1.0]) / np.linalg.norm((0.06, 0.03, 1.0))
+    x = np.cross((0.0, 1.0, 0.0), to_light)
+    x /= np.linalg.norm(x)
+    world = np.eye(4)
+    world[:3, 0], world[:3, 1], world[:3, 2] = x, np.cross(to_light, x), to_light
+    light = Light("directional", world, (1.0, 1.0, 1.0), 3.0)
+    return Scene(instances=[Instance(quad, np.eye(4))], materials=[material], lights=[light])
+
+
+def render(ctx, repeats: float, texels: np.ndarray, scratch_filter: str, supersample: int = 1) -> np.ndarray:
+    view = View(look_at(EYE, np.zeros(3)), perspective(YFOV, 1.0, 0.05, 100.0), np.append(EYE, 1.0))
+    renderer = Renderer(ctx, scene(repeats, texels))
+    try:
+        image = renderer.render(view, RenderSettings(SIZE, SIZE, supersample=supersample, use_environment=False,
+                                                     scratch_filter=scratch_filter))
+    finally:
+        renderer.release()
+    assert np.all(np.isfinite(image)), f"NaN or Inf in the {scratch_filter} render"
+    return image[..., :3].astype(np.float64)
+
+
+def test_farfield_equals_per_texel_at_magnification(ctx):
+    """Quad at 2 pixels per texel (LOD ≈ −1 everywhere): the footprint blend is 0, Σ = 0, so the
+    far-field render is today's per-texel render (scratch_filter "mip") up to float32 arithmetic
+    reassociation; 1e-5 of the peak is ~100 float32 ulps of the brightest pixel."""
+    texels = random_scratch_map()
+    farfield = render(ctx, 2.0, texels, "farfield")   # 32 texels across 64 pixels
+    per_texel = render(ctx, 2.0, texels, "mip")
+    peak = per_texel.max()
+    assert peak > 0.1, "the highlight must be in view"
+    assert np.max(np.abs(farfield - per_texel)) <= 1e-5 * peak
+
+
+def test_farfield_at_minification_is_duller_and_closer_to_the_footprint_average(ctx):
+    """Quad at 8 texels per pixel (LOD ≈ 3): mipmapped Δ averages towards the mean Δ and keeps the
+    narrow per-texel lobe, the far field widens it by the footprint's Σ. Against the footprint
+    average (base level, 8 × 8 rays per pixel = one ray per texel: the reference renderer's
+    ground truth), the far field must be duller at its peak than mip, and at most half of mip's
+    mean absolute error (measured: see the assertion message)."""
+    texels = random_scratch_map()
+    repeats = 32.0                                      # 512 texels across 64 pixels
+    farfield = render(ctx, repeats, texels, "farfield")
+    mip = render(ctx, repeats, texels, "mip")
+    truth = render(ctx, repeats, texels, "base", supersample=8)
+    err_far = np.mean(np.abs(farfield - truth))
+    err_mip = np.mean(np.abs(mip - truth))
+    message = (f"peaks: farfield {farfield.max():.4f}, mip {mip.max():.4f}, truth {truth.max():.4f}; "
+               f"mean |error|: farfield {err_far:.5f}, mip {err_mip:.5f}")
+    assert farfield.max() < 0.9 * mip.max(), message
+    assert err_far <= 0.5 * err_mip, message
+
+
+def _model_moments(texels, scale, points, wrap=REPEAT):
+    """Float64 moments of Δ over each texel's cell of the bilinear reconstruction (points² samples,
+    conformance.model.lookup.bilinear and texels), averaged per texel: (H, W, 5)."""
+    h, w = texels.shape[:2]
+    offsets = (np.arange(points) + 0.5) / points
+    u = (np.arange(w)[:, None] + offsets[None, :]).reshape(-1) / w
+    v = (np.arange(h)[:, None] + offsets[None, :]).reshape(-1) / h
+    uv = np.stack(np.meshgrid(u, v), -1)
+    field = bilinear(texels.astype(np.float64), uv, wrap, wrap)
+    delta = clamp_delta(delta_from_normal(decode_texel(field, 16), scale))
+    first, second = delta_moments(delta)
+    both = np.concatenate((first, second), -1)
+    return both.reshape(h, points, w, points, 5).mean(axis=(1, 3))
+
+
+@pytest.mark.parametrize("wrap", [REPEAT, CLAMP_TO_EDGE])
+def test_moment_textures_match_the_model(wrap):
+    """viewer.scratch_moments (float32, chunked, 4 × 4 reconstruction points per texel) against
+    the float64 model of the same moments, for both edge rules; float32 rounding of values ≤ 1
+    (2e-6). Also: the reconstruction's variance is below the texels' (independent texels)."""
+    texels = random_scratch_map(seed=3, size=24)
+    first, second = scratch_moments(texels, 16, SCRATCH_SCALE, wrap == REPEAT, wrap == REPEAT)
+    want = _model_moments(texels, SCRATCH_SCALE, 4, wrap)
+    np.testing.assert_allclose(first, want[..., :2], atol=2e-6)
+    np.testing.assert_allclose(second[..., :3], want[..., 2:], atol=2e-6)
+    texel_delta = clamp_delta(delta_from_normal(decode_texel(texels, 16), SCRATCH_SCALE))
+    top = moment_mip_chain(want)[-1][0, 0]
+    assert covariance(top[:2], top[2:])[0] < 0.8 * np.var(texel_delta[..., 0])
+
+
+def test_moment_textures_of_a_large_map_are_bounded():
+    """A 4100 × 8 map exceeds MOMENT_MAX_SIZE (2048) and is box-reduced by 4 (4100/4 → 1025
+    columns, the last block partial; one reconstruction point per texel): memory is bounded, the
+    means are kept."""
+    texels = np.tile(random_scratch_map(seed=5, size=8), (1, 513, 1))[:, :4100]
+    first, second = scratch_moments(texels, 16, 1.0)
+    assert first.shape == (2, 1025, 2) and second.shape == (2, 1025, 4)
+    full = clamp_delta(delta_from_normal(decode_texel(texels, 16), 1.0))
+    np.testing.assert_allclose(first[:, :-1].reshape(-1, 2).mean(0), full[:, :4096].reshape(-1, 2).mean(0), atol=1e-6)
+
+
+def run_probes(ctx, programs, defines, rows):
+    """Draw farfield_probe.frag over an N×1 RGBA32F target; rows (R, N, 4) float32 are the inputs
+    (the mechanism of test_vectors.run_pass, with this file's probe shader)."""
+    import moderngl
+
+    from burnish.viewer.renderer import release_framebuffer
+
+    n = rows.shape[1]
+    program = programs.get("background.vert", "farfield_probe.frag", defines)
+    inputs = ctx.texture((n, rows.shape[0]), 4, np.ascontiguousarray(rows, np.float32).tobytes(), dtype="f4")
+    inputs.filter = (moderngl.NEAREST, moderngl.NEAREST)
+    inputs.use(location=0)
+    program["u_Inputs"] = 0
+    target = ctx.texture((n, 1), 4, dtype="f4")
+    fbo = ctx.framebuffer([target])
+    fbo.use()
+    ctx.viewport = (0, 0, n, 1)
+    vao = ctx.vertex_array(program, [])
+    vao.render(moderngl.TRIANGLES, vertices=3)
+    result = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(n, 4).astype(np.float64)
+    vao.release()
+    release_framebuffer(ctx, fbo)
+    inputs.release()
+    return result
+
+
+@pytest.fixture(scope="module")
+def programs(gl):
+    cache = ProgramCache(gl, (SHADER_DIR, TEST_SHADERS))
+    yield cache
+    cache.release()
+
+
+def _probes(distribution, rng, n=64):
+    """Probe half vectors around the shifted lobe, μ, PSD Σ, the material's widths."""
+    mu = np.column_stack((rng.uniform(-0.4, 0.4, n), rng.uniform(-0.4, 0.4, n)))
+    mu[0] = 0.0
+    a = rng.normal(0.0, 0.08, (n, 2, 2))
+    big = a @ np.swapaxes(a, 1, 2)
+    sigma = np.stack((big[:, 0, 0], big[:, 1, 1], big[:, 0, 1]), -1)
+    sigma[:4] = 0.0                                           # Σ = 0: the per-texel model
+    p = np.clip(mu + rng.normal(0.0, 0.15, (n, 2)), -0.9, 0.9)
+    p *= np.minimum(1.0, 0.97 / np.linalg.norm(p, axis=1))[:, None]
+    h = np.column_stack((p, np.sqrt(1.0 - np.sum(p * p, 1))))
+    if distribution == "ashikhmin-shirley":
+        params = np.column_stack((rng.uniform(0.0, 2000.0, n), rng.uniform(0.0, 200.0, n)))
+        params[1] = 0.0                                       # e = 0: the uniform lobe stays finite
+    else:
+        params = np.column_stack((rng.uniform(0.02, 0.6, n), rng.uniform(0.02, 0.6, n)))
+    rotation = rng.uniform(-np.pi, np.pi, n)
+    return h, mu, sigma, params, rotation
+
+
+@pytest.mark.parametrize("distribution", ["ashikhmin-shirley", "ward", "ggx"])
+@pytest.mark.parametrize("mode", ["linear", "smooth"])
+def test_farfield_glsl_matches_model_on_probes(ctx, programs, distribution, mode):
+    """D_FarField, the widened widths and the mass scale of farfield.glsl against the float64 model.
+
+    Bound: 1e-4 relative (the 2×2 inverse and Jacobi rotation of ~40 float32 operations on
+    precisions up to 2e3, measured ≤ 2e-5) plus the model's own change when every input moves by
+    float32's rounding (2e-6 absolute on h and μ, 1e-6 relative on Σ and the widths), as
+    test_vectors bounds the per-texel D."""
+    rng = np.random.default_rng(11)
+    h, mu, sigma, params, rotation = _probes(distribution, rng)
+    n = len(h)
+    rows = np.zeros((3, n, 4), np.float32)
+    rows[0, :, :3] = h
+    rows[1, :, :2], rows[1, :, 2:] = mu, sigma[:, :2]
+    rows[2, :, 0], rows[2, :, 1:3], rows[2, :, 3] = sigma[:, 2], params, rotation
+    defines = (DISTRIBUTION_DEFINES[distribution], "MATERIAL_SCRATCHED_ANISOTROPY", f"DEFORMATION_{mode.upper()}",
+               "USE_SCRATCH_FARFIELD")
+    got = run_probes(ctx, programs, defines, rows)
+    assert np.all(np.isfinite(got)), "non-finite far-field output"
+
+    def model(h, mu, sigma, params):
+        return d_far_field(h, mu, sigma, distribution, params, rotation, mode)
+
+    want = model(h, mu, sigma, params)
+    slack = 0.0
+    for name, scale in (("h", 2e-6), ("mu", 2e-6), ("sigma", -1e-6), ("params", -1e-6)):
+        inputs = {"h": h, "mu": mu, "sigma": sigma, "params": params}
+        base = inputs[name]
+        for i in range(base.shape[1]):
+            step = np.zeros_like(base)
+            step[:, i] = scale if scale > 0 else -scale * np.abs(base[:, i])
+            up, down = dict(inputs), dict(inputs)
+            up[name], down[name] = base + step, base - step
+            slack = slack + 0.5 * np.abs(model(**up) - model(**down))
+    allowed = 1e-4 * np.abs(want) + slack + 1e-30
+    bad = np.abs(got[:, 0] - want) > allowed
+    assert not bad.any(), (f"{bad.sum()} probes off: first {np.flatnonzero(bad)[:3]}, got {got[bad, 0][:3]}, "
+                           f"want {want[bad][:3]}")
+    new_params, _, scale = far_field_lobe(distribution, params, rotation, sigma)
+    np.testing.assert_allclose(got[:, 1:3], new_params, rtol=1e-4, atol=1e-6)
+    np.testing.assert_allclose(got[:, 3], scale, rtol=1e-5)
+
+
+def test_farfield_covariance_guard_in_model_and_shader_agree():
+    """The PSD clamp of spec eq. (F3) on an indefinite second moment (rounding): the model's
+    covariance keeps |Σxy| ≤ √(ΣxxΣyy) and Σ ≥ 0 — the shader's scratchCovariance has the same
+    three lines; here the model side, with NaN mapped to 0."""
+    first = np.array([[0.3, 0.1], [0.0, 0.0], [np.nan, 0.0]])
+    second = np.array([[0.08, 0.02, 0.5], [-1e-9, 0.01, 0.0], [0.1, 0.1, 0.0]])
+    sigma = covariance(first, second)
+    np.testing.assert_allclose(sigma[0], (0.0, 0.01, 0.0), atol=1e-15)  # Σxx = 0.08 − 0.09 < 0 → 0, Σxy → 0
+    np.testing.assert_allclose(sigma[1], (0.0, 0.01, 0.0), atol=1e-15)
+    np.testing.assert_array_equal(sigma[2], 0.0)
