@@ -41,25 +41,26 @@ def delta_moments(delta):
     return delta.copy(), np.stack((x * x, y * y, x * y), axis=-1)
 
 
-def _box_halve(image):
-    """One level down: floor(size/2) per axis (at least 1), each new texel the mean of its block.
+def _halve_starts(starts, n):
+    """Block starts (in base texels) of the next level along one axis of n base texels.
 
-    Even sizes give the 2×2 box of a GL mip chain; an odd axis gives its last block 3 texels, so
-    every base texel is counted once and the level's mean equals the base level's.
+    Level k has len(starts) texels; the next has floor(len/2) (at least 1), texel i covering the
+    level-k texels 2i and 2i + 1, the last one also 2i + 2 when the count is odd: every base
+    texel is counted once.
     """
-    for axis in (0, 1):
-        n = image.shape[axis]
-        if n == 1:
-            continue
-        half = n // 2
-        starts = np.arange(half) * 2
-        counts = np.full(half, 2.0)
-        counts[-1] = n - starts[-1]
-        image = np.add.reduceat(image, starts, axis=axis)
-        shape = [1] * image.ndim
-        shape[axis] = half
-        image = image / counts.reshape(shape)
-    return image
+    count = len(starts)
+    if count == 1:
+        return starts
+    return starts[0:2 * (count // 2):2]
+
+
+def _level(image, starts_y, starts_x):
+    """Mean of the base texels of each block (exact: block sums over counts)."""
+    h, w = image.shape[:2]
+    sums = np.add.reduceat(np.add.reduceat(image, starts_y, axis=0), starts_x, axis=1)
+    cy = np.diff(np.append(starts_y, h)).astype(np.float64)
+    cx = np.diff(np.append(starts_x, w)).astype(np.float64)
+    return sums / (cy[:, None, None] * cx[None, :, None])
 
 
 def moment_mip_chain(image):
@@ -74,10 +75,17 @@ def moment_mip_chain(image):
     -------
     list of (H_k, W_k, C) float64
         Level 0 is ``image``; each next level halves each side (floor, at least 1) down to 1 × 1.
+        Even sides give the 2 × 2 box of a GL mip chain; on an odd side the last texel also takes
+        the third texel. Every texel is the exact mean of the base texels it covers, so each
+        level's texels are the moments of Δ over their footprints.
     """
-    levels = [as_real(image)]
-    while max(levels[-1].shape[:2]) > 1:
-        levels.append(_box_halve(levels[-1]))
+    image = as_real(image)
+    h, w = image.shape[:2]
+    starts_y, starts_x = np.arange(h), np.arange(w)
+    levels = [image]
+    while len(starts_y) > 1 or len(starts_x) > 1:
+        starts_y, starts_x = _halve_starts(starts_y, h), _halve_starts(starts_x, w)
+        levels.append(_level(image, starts_y, starts_x))
     return levels
 
 

@@ -1,0 +1,246 @@
+"""The far-field model of the scratch map (burnish.conformance.farfield; spec §4.10), float64.
+
+Pinned values, Σ = 0 reducing to the per-texel model exactly, the PSD and non-finite guards,
+broadcasting, the moments' mip chain and texture-transform rule, and the approximation's error
+bound against the exact expectation over Gaussian Δ (itself checked by seeded Monte Carlo).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from burnish.conformance.farfield import (covariance, d_far_field, delta_moments, far_field_lobe, moment_mip_chain,
+                                          symmetric_eigen2, transform_moments)
+from burnish.conformance.model._common import rotate2
+from burnish.conformance.model.distributions import d_ashikhmin_shirley, d_ggx, d_ward
+from burnish.conformance.model.texels import rotate_delta
+from burnish.conformance.model.warp import d_deformed
+
+DISTRIBUTIONS = {"ashikhmin-shirley": d_ashikhmin_shirley, "ward": d_ward, "ggx": d_ggx}
+PARAMS = {"ashikhmin-shirley": (120.0, 900.0), "ward": (0.08, 0.2), "ggx": (0.1, 0.25)}
+
+
+def _disk_points(rng, n, radius=0.95):
+    p = rng.uniform(-radius, radius, (n, 2))
+    p = p[np.linalg.norm(p, axis=1) < radius]
+    return np.column_stack((p, np.sqrt(1.0 - np.sum(p * p, 1))))
+
+
+@pytest.mark.parametrize("distribution", list(DISTRIBUTIONS))
+@pytest.mark.parametrize("mode, ec", [("linear", False), ("smooth", False), ("linear", True), ("smooth", True)])
+def test_far_field_sigma_zero_is_the_per_texel_model(distribution, mode, ec):
+    """Σ = 0: P' = P, φ = 0, scale 1, so D_far is d_deformed(h, μ) of the material's own lobe
+    (no pop when the footprint blend reaches 0). Same code path on one machine: 1e-13."""
+    rng = np.random.default_rng(1)
+    mu = rng.uniform(-0.5, 0.5, (400, 2))
+    p = mu + rng.normal(0.0, 0.1, mu.shape)          # around the shifted lobe, some past the rim
+    h = np.column_stack((p, np.sqrt(np.maximum(1.0 - np.sum(p * p, 1), 0.0))))
+    params, rotation = np.array(PARAMS[distribution]), 0.6
+    d = DISTRIBUTIONS[distribution]
+    want = d_deformed(h, mu, lambda p: d(p, params[0], params[1]), mode, rotation, ec)
+    got = d_far_field(h, mu, np.zeros((len(h), 3)), distribution, params, rotation, mode, ec)
+    np.testing.assert_allclose(got, want, rtol=1e-13, atol=0.0)
+    assert np.count_nonzero(want > 1e-3) > 20, "the probes must see the lobe"
+
+
+def test_far_field_lobe_pinned_values():
+    """Closed forms: e' = 1/(1/e + σ²) on an axis (AS), α'² = α² + 2σ² (Ward, GGX), and a
+    covariance along the diagonal of an isotropic AS lobe turns the axes by 45°."""
+    params, rotation, scale = far_field_lobe("ashikhmin-shirley", np.array([100.0, 400.0]), 0.0,
+                                             np.array([0.01, 0.0, 0.0]))
+    np.testing.assert_allclose(params, (50.0, 400.0), rtol=1e-14)
+    assert rotation == 0.0
+    mass = lambda e: np.sqrt((e[0] + 1) * (e[1] + 1) / ((e[0] + 2) * (e[1] + 2)))  # noqa: E731
+    np.testing.assert_allclose(scale, mass((100.0, 400.0)) / mass((50.0, 400.0)), rtol=1e-14)
+    for distribution in ("ward", "ggx"):
+        params, rotation, scale = far_field_lobe(distribution, np.array([0.1, 0.2]), 0.0, np.array([0.0, 0.005, 0.0]))
+        np.testing.assert_allclose(params, (0.1, np.sqrt(0.04 + 0.01)), rtol=1e-14)
+        assert scale == 1.0
+    # Σ = 0.01 along (1, 1)/√2: precision 1/(0.01 + 0.01) = 50 there, 100 across.
+    params, rotation, _ = far_field_lobe("ashikhmin-shirley", np.array([100.0, 100.0]), 0.0,
+                                         np.array([0.005, 0.005, 0.005]))
+    np.testing.assert_allclose(params, (100.0, 50.0), rtol=1e-13)
+    np.testing.assert_allclose(rotation, -np.pi / 4, rtol=1e-14)
+
+
+def test_far_field_lobe_is_the_same_lobe_in_any_frame():
+    """The widened lobe depends on the material's lobe and Σ, not on how the lobe's axes are
+    named: (e_x, e_y) at θ and (e_y, e_x) at θ + π/2 widen to the same D."""
+    rng = np.random.default_rng(2)
+    h = _disk_points(rng, 500, 0.5)
+    sigma = np.array([0.004, 0.001, 0.0015])
+    a = d_far_field(h, (0.1, 0.0), sigma, "ashikhmin-shirley", np.array([300.0, 50.0]), 0.3, "linear")
+    b = d_far_field(h, (0.1, 0.0), sigma, "ashikhmin-shirley", np.array([50.0, 300.0]), 0.3 + np.pi / 2, "linear")
+    np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-12)
+
+
+def test_symmetric_eigen2_reconstructs_and_never_swaps_axes():
+    """R(φ) diag(λ) R(φ)ᵀ = A for random symmetric A (1e-12 of the entries), |φ| ≤ π/4, and b = 0
+    gives φ = 0 with (λx, λy) = (a, d) exactly, whichever of a, d is larger."""
+    rng = np.random.default_rng(3)
+    a, b, d = rng.normal(size=(3, 1000)) * np.array([[10.0], [3.0], [1.0]])
+    lx, ly, c, s = symmetric_eigen2(a, b, d)
+    rec_a = c * c * lx + s * s * ly
+    rec_b = c * s * (lx - ly)
+    rec_d = s * s * lx + c * c * ly
+    np.testing.assert_allclose(np.stack((rec_a, rec_b, rec_d)), np.stack((a, b, d)), atol=1e-12 * 30)
+    assert np.all(np.abs(np.arctan2(s, c)) <= np.pi / 4 + 1e-15)
+    lx, ly, c, s = symmetric_eigen2(np.array([1.0, 5.0]), np.array([0.0, 0.0]), np.array([5.0, 1.0]))
+    np.testing.assert_array_equal(np.stack((lx, ly, c, s)), [[1.0, 5.0], [5.0, 1.0], [1.0, 1.0], [0.0, 0.0]])
+
+
+def test_covariance_guards_psd_and_non_finite():
+    """Σ from E[ΔΔᵀ] − μμᵀ: negative variances (rounding) → 0, |Σxy| ≤ √(ΣxxΣyy), NaN or Inf
+    moments → Σ = 0; the result is PSD for random perturbed moments."""
+    first = np.array([[0.3, 0.1], [0.0, 0.0], [np.nan, 0.0], [0.1, np.inf]])
+    second = np.array([[0.08, 0.02, 0.5], [-1e-9, 0.01, 0.0], [0.1, 0.1, 0.0], [0.1, 0.1, 0.0]])
+    sigma = covariance(first, second)
+    np.testing.assert_allclose(sigma[0], (0.0, 0.01, 0.0), atol=1e-15)
+    np.testing.assert_allclose(sigma[1], (0.0, 0.01, 0.0), atol=1e-15)
+    np.testing.assert_array_equal(sigma[2:], 0.0)
+    rng = np.random.default_rng(4)
+    mu = rng.uniform(-0.5, 0.5, (2000, 2))
+    second = np.column_stack((mu[:, 0] ** 2, mu[:, 1] ** 2, mu[:, 0] * mu[:, 1])) + rng.normal(0, 1e-4, (2000, 3))
+    s = covariance(mu, second)
+    assert np.all(s[:, 0] >= 0) and np.all(s[:, 1] >= 0)
+    assert np.all(s[:, 2] ** 2 <= s[:, 0] * s[:, 1] * (1.0 + 1e-12))   # the clip's own rounding
+
+
+def test_far_field_non_finite_and_extreme_inputs():
+    """NaN h propagates (as every model D); h below the horizon gives 0; an enormous Σ gives the
+    widest lobe of the family (e' → 0, α' = 1), finite; e = 0 stays the uniform lobe."""
+    sigma = np.array([1e30, 1e30, 0.0])
+    for distribution in DISTRIBUTIONS:
+        value = d_far_field(np.array([0.1, 0.2, np.sqrt(0.95)]), (0.1, 0.0), sigma, distribution,
+                            np.array(PARAMS[distribution]), 0.2, "linear")
+        assert np.isfinite(value) and value > 0.0
+        assert np.isnan(d_far_field(np.array([np.nan, 0.0, 1.0]), (0.1, 0.0), np.zeros(3), distribution,
+                                    np.array(PARAMS[distribution])))
+        assert d_far_field(np.array([0.0, 0.6, -0.8]), (0.1, 0.0), np.zeros(3), distribution,
+                           np.array(PARAMS[distribution])) == 0.0
+    params, _, scale = far_field_lobe("ward", np.array([0.1, 0.2]), 0.0, sigma)
+    np.testing.assert_array_equal(params, (1.0, 1.0))
+    params, _, scale = far_field_lobe("ashikhmin-shirley", np.array([0.0, 0.0]), 0.4, np.array([0.01, 0.02, 0.005]))
+    np.testing.assert_array_equal(params, 0.0)
+    assert scale == 1.0
+
+
+def test_far_field_broadcasts():
+    """h (4, 5, 3), μ (5, 2), Σ (3,) broadcast like the model's other functions."""
+    rng = np.random.default_rng(5)
+    h = _disk_points(rng, 200, 0.6)[:20].reshape(4, 5, 3)
+    mu = rng.uniform(-0.2, 0.2, (5, 2))
+    got = d_far_field(h, mu, np.array([0.002, 0.001, 0.0]), "ggx", np.array([0.2, 0.3]), 0.1, "smooth")
+    assert got.shape == (4, 5)
+    one = d_far_field(h[2, 3], mu[3], np.array([0.002, 0.001, 0.0]), "ggx", np.array([0.2, 0.3]), 0.1, "smooth")
+    np.testing.assert_allclose(got[2, 3], one, rtol=1e-14)
+
+
+def test_moment_mip_chain_keeps_the_mean_and_counts_every_texel():
+    """A 13 × 6 image: levels 6×3, 3×1, 1×1 (floor), each texel counted once (odd axes give their
+    last block 3 texels), so every level's weighted mean is the base mean; non-finite Δ → 0."""
+    rng = np.random.default_rng(6)
+    delta = rng.uniform(-0.5, 0.5, (13, 6, 2))
+    delta[0, 0] = np.nan
+    first, second = delta_moments(delta)
+    assert np.all(first[0, 0] == 0.0) and np.all(second[0, 0] == 0.0)
+    levels = moment_mip_chain(np.concatenate((first, second), -1))
+    assert [lv.shape[:2] for lv in levels] == [(13, 6), (6, 3), (3, 1), (1, 1)]
+    np.testing.assert_allclose(levels[-1][0, 0], levels[0].reshape(-1, 5).mean(0), rtol=0, atol=1e-15 * 20)
+    np.testing.assert_allclose(levels[1][-1, -1], levels[0][10:, 4:].reshape(-1, 5).mean(0), atol=1e-15 * 20)
+    s = covariance(levels[-1][0, 0, :2], levels[-1][0, 0, 2:])
+    np.testing.assert_allclose(s[:2], first.reshape(-1, 2).var(0), rtol=1e-12)
+
+
+def test_transform_moments_matches_transforming_every_texel():
+    """Spec eq. (21) turns each Δ by M = diag(sgn s) R(−r): the statistics of the turned texels
+    equal M μ and M Σ Mᵀ (linear algebra: 1e-15)."""
+    rng = np.random.default_rng(7)
+    delta = rng.normal(0.1, 0.2, (500, 2)) * (1.0, 0.4)
+    for rotation, signs in ((0.7, (-1.0, 1.0)), (-2.1, (1.0, -1.0)), (0.0, (1.0, 1.0))):
+        turned = rotate_delta(delta, rotation, signs)
+        first, second = delta_moments(delta)
+        mu, sigma = transform_moments(first.mean(0), covariance(first.mean(0), second.mean(0)), rotation, signs)
+        f2, s2 = delta_moments(turned)
+        np.testing.assert_allclose(mu, f2.mean(0), atol=1e-15)
+        np.testing.assert_allclose(sigma, covariance(f2.mean(0), s2.mean(0)), atol=1e-15)
+
+
+# --- the approximation's error bound ------------------------------------------------------------
+
+def _gaussian(d, mu, sigma):
+    s = np.array([[sigma[0], sigma[2]], [sigma[2], sigma[1]]])
+    x = d - mu
+    q = np.einsum("...i,ij,...j->...", x, np.linalg.inv(s), x)
+    return np.exp(-0.5 * q) / (2.0 * np.pi * np.sqrt(np.linalg.det(s)))
+
+
+def exact_expectation(p_prime, mu, sigma, distribution, params, rotation, span, nq=64):
+    """E over Δ ~ N(μ, Σ) (|Δ| < 0.99) of D(T_lin⁻¹(p'; Δ)), by the substitution q = T⁻¹(p'; Δ):
+    Δ = (p' − q)/(1 − |q|), dΔ = |1 − q̂·Δ| (1 − |q|)⁻² dq (the linear warp is a bijection for
+    every |Δ| < 1, spec §3.5), on an nq² grid over the lobe (|q| ≤ span): the narrow lobe is
+    resolved however wide Σ is. (n,) float64."""
+    d = DISTRIBUTIONS[distribution]
+    g = np.linspace(-span, span, nq)
+    q = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
+    r = np.linalg.norm(q, axis=-1)
+    dq = np.where(r < 0.999, d(rotate2(q, -rotation), params[0], params[1]), 0.0) * (g[1] - g[0]) ** 2
+    q_hat = q / np.maximum(r, 1e-300)[:, None]
+    out = np.empty(len(p_prime))
+    for i, p in enumerate(p_prime):
+        delta = (p - q) / (1.0 - r)[:, None]
+        jacobian = np.abs(1.0 - np.sum(q_hat * delta, -1)) / (1.0 - r) ** 2
+        inside = np.linalg.norm(delta, axis=-1) < 0.99
+        out[i] = np.sum(dq * _gaussian(delta, mu, sigma) * jacobian * inside)
+    return out
+
+
+def _grid(mu, half_width, n=21):
+    g = np.linspace(-half_width, half_width, n)
+    p = np.stack(np.meshgrid(g + mu[0], g + mu[1]), -1).reshape(-1, 2)
+    return p[np.linalg.norm(p, axis=-1) < 0.98]
+
+
+#: Configurations of the bound (spec §4.10 table): μ = (0.2, 0.1), σ_Δ = 0.05 with correlation,
+#: lobes about as wide as the spread. (distribution, params, measured relative L1 with 41² points
+#: and nq = 96: 0.036, 0.024, 0.036; the threshold 0.05 leaves room for this test's coarser grids.)
+BOUND_CASES = [("ashikhmin-shirley", (100.0, 100.0)), ("ward", (0.2, 0.3)), ("ggx", (0.2, 0.3))]
+BOUND_SIGMA = np.array([0.0025, 0.00125, 0.00075])
+BOUND_MU = np.array([0.2, 0.1])
+
+
+@pytest.mark.parametrize("distribution, params", BOUND_CASES, ids=[c[0] for c in BOUND_CASES])
+def test_far_field_error_bound_against_the_exact_expectation(distribution, params):
+    """Relative L1 over the disk, ∫|D_far − E[D']| dA / ∫E[D'] dA, at most 0.05 (spec §4.10), and
+    below the error of ignoring Σ (the per-texel lobe at μ, what mipmapping the moments' mean alone
+    would give) by a factor 0.6 (measured on these grids: 0.035/0.105 = 0.33 AS, 0.020/0.042 = 0.47
+    Ward, 0.028/0.050 = 0.56 GGX, whose heavy tails are
+    least Gaussian): the covariance is what makes the far field right."""
+    params = np.array(params)
+    rotation = 0.4
+    p = _grid(BOUND_MU, 0.35)
+    want = exact_expectation(p, BOUND_MU, BOUND_SIGMA, distribution, params, rotation, span=0.45)
+    h = np.column_stack((p, np.sqrt(1.0 - np.sum(p * p, 1))))
+    got = d_far_field(h, BOUND_MU, BOUND_SIGMA, distribution, params, rotation, "linear")
+    without = d_far_field(h, BOUND_MU, np.zeros(3), distribution, params, rotation, "linear")
+    error = np.sum(np.abs(got - want)) / np.sum(want)
+    error_without = np.sum(np.abs(without - want)) / np.sum(want)
+    assert error <= 0.05, f"relative L1 {error:.4f}"
+    assert error <= 0.6 * error_without, f"far field {error:.4f}, Σ ignored {error_without:.4f}"
+
+
+def test_exact_expectation_agrees_with_monte_carlo_over_delta():
+    """The bound's reference against brute force: 20000 seeded Gaussian Δ samples averaged at 5
+    points; agreement within 4 standard errors of the Monte Carlo mean."""
+    rng = np.random.default_rng(8)
+    params, rotation = np.array([100.0, 100.0]), 0.4
+    p = np.array([[0.2, 0.1], [0.26, 0.12], [0.15, 0.02], [0.3, 0.2], [0.1, 0.15]])
+    want = exact_expectation(p, BOUND_MU, BOUND_SIGMA, "ashikhmin-shirley", params, rotation, span=0.45)
+    s = np.array([[BOUND_SIGMA[0], BOUND_SIGMA[2]], [BOUND_SIGMA[2], BOUND_SIGMA[1]]])
+    deltas = BOUND_MU + rng.standard_normal((20000, 2)) @ np.linalg.cholesky(s).T
+    h = np.column_stack((p, np.sqrt(1.0 - np.sum(p * p, 1))))
+    samples = d_deformed(h[:, None, :], deltas[None, :, :], lambda q: d_ashikhmin_shirley(q, 100.0, 100.0),
+                         "linear", rotation)
+    mean, error = samples.mean(1), samples.std(1) / np.sqrt(samples.shape[1])
+    assert np.all(np.abs(mean - want) <= 4.0 * error + 1e-12), f"MC {mean}, exact {want}, σ {error}"
