@@ -88,10 +88,11 @@ def register(subparsers) -> None:
     parser.add_argument("--conformance-sampling", action="store_true",
                         help="read every texture bilinearly from its base level, ignoring the samplers' "
                              "filters (spec §6.5, what the conformance cases require)")
-    parser.add_argument("--scratch-filter", choices=SCRATCH_FILTERS, default="farfield",
-                        help="how a minified scratch map is filtered: farfield (default: the footprint's "
+    parser.add_argument("--scratch-filter", choices=SCRATCH_FILTERS, default=None,
+                        help="how a minified scratch map is filtered: farfield (the default: the footprint's "
                              "statistics of Δ widen the lobe, spec §4.10), mip (Δ from the mipmapped scratch "
-                             "texture) or base (base level only: aliasing)")
+                             "texture) or base (base level only: aliasing); with --conformance-sampling the "
+                             "default is base (spec §6.5), an explicit farfield keeps the far field")
     parser.set_defaults(func=run)
 
 

@@ -75,11 +75,13 @@ class RenderSettings:
     energy_conserving : None = each material's own flag, or an override (comparison only).
     shading : "pixel" (the viewer) or "gouraud" (per-vertex lighting of the undeformed lobe by
         the punctual lights: the unit of cost of the paper's Fig. 11, not a conformant mode).
-    scratch_filter : how a minified scratch map is filtered: "farfield" (default; the footprint's
+    scratch_filter : how a minified scratch map is filtered: "farfield" (the footprint's
         moments of Δ widen the lobe, spec §4.10), "mip" (Δ decoded from the mipmapped scratch
         texture) or "base" (Δ from the base level only, no mipmaps: aliasing at one sample per
-        pixel). With ``conformance_sampling`` the scratch texture itself is read from its base
-        level in every mode; the far field's own moment textures keep their mip chains.
+        pixel); None (default) = "farfield", or "base" under ``conformance_sampling`` (spec §6.5:
+        base level everywhere, what the stored references sample). An explicit "farfield" with
+        ``conformance_sampling`` reads the scratch texture from its base level and the far
+        field's own moment textures through their mip chains (cases that judge the far field).
     """
 
     width: int = 512
@@ -98,7 +100,7 @@ class RenderSettings:
     newton_steps: int = 0
     energy_conserving: bool | None = None
     shading: str = "pixel"
-    scratch_filter: str = "farfield"
+    scratch_filter: str | None = None
 
     def __post_init__(self):
         if self.technique not in TECHNIQUES:
@@ -111,8 +113,15 @@ class RenderSettings:
             raise ValueError(f"samples must be ≥ 1, got {self.samples}")
         if self.shading not in SHADINGS:
             raise ValueError(f"shading {self.shading!r} is not one of {SHADINGS}")
-        if self.scratch_filter not in SCRATCH_FILTERS:
-            raise ValueError(f"scratch_filter {self.scratch_filter!r} is not one of {SCRATCH_FILTERS}")
+        if self.scratch_filter is not None and self.scratch_filter not in SCRATCH_FILTERS:
+            raise ValueError(f"scratch_filter {self.scratch_filter!r} is not one of {SCRATCH_FILTERS} (or None)")
+
+    @property
+    def effective_scratch_filter(self) -> str:
+        """scratch_filter with None resolved: "base" under conformance_sampling, else "farfield"."""
+        if self.scratch_filter is not None:
+            return self.scratch_filter
+        return "base" if self.conformance_sampling else "farfield"
 
 
 _HEADLESS = None
@@ -399,7 +408,7 @@ class Renderer:
         return ShadingOptions(settings.technique, settings.deformation, use_ibl, bool(self.scene.lights),
                               ibl_sampling=settings.ibl_sampling, newton_steps=settings.newton_steps,
                               energy_conserving=settings.energy_conserving,
-                              scratch_filter=settings.scratch_filter)
+                              scratch_filter=settings.effective_scratch_filter)
 
     def draw(self, view: View, settings: RenderSettings, framebuffer=None, size=None) -> None:
         """Draw into ``framebuffer`` (default: the renderer's own at the supersampled size)."""
@@ -416,7 +425,7 @@ class Renderer:
         ctx.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
         options = self.shading_options(settings)
         self._conformance_sampling = settings.conformance_sampling
-        self._scratch_filter = settings.scratch_filter
+        self._scratch_filter = settings.effective_scratch_filter
         env = self._gpu_environment() if options.use_ibl else None
         rotation = settings.env_rotation if settings.env_rotation is not None else (
             self._env_source.rotation if self._env_source is not None else 0.0)
