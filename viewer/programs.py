@@ -23,6 +23,8 @@ from pathlib import Path
 
 from burnish.scene.model import Material
 
+from .scratch_moments import MOMENT_MAX_SIZE
+
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 
 #: GLSL 4.10 core: the newest version macOS offers; llvmpipe and every desktop driver accept it.
@@ -61,7 +63,9 @@ class ShadingOptions:
         inverse (non-normative, spec eq. (33)): UNWARP_SMOOTH_NEWTON_STEPS=N.
     energy_conserving : None (each material's own flag) or an override.
     scratch_filter : one of SCRATCH_FILTERS; "farfield" compiles USE_SCRATCH_FARFIELD into
-        programs with a scratch map under the ``mdf`` technique and a linear or smooth deformation.
+        programs with a scratch map of at most MOMENT_MAX_SIZE texels a side and the default
+        trilinear sampler, under the ``mdf`` technique with a linear or smooth deformation (other
+        maps: "mip").
     """
 
     technique: str = "mdf"
@@ -84,6 +88,18 @@ class ShadingOptions:
             raise ValueError(f"newton_steps must be 0…{MAX_NEWTON_STEPS}, got {self.newton_steps}")
         if self.scratch_filter not in SCRATCH_FILTERS:
             raise ValueError(f"scratch_filter {self.scratch_filter!r} is not one of {SCRATCH_FILTERS}")
+
+
+#: The scratch sampler filters under which the far field replaces the scratch texture: its
+#: textures are read trilinearly, which is the per-texel lookup only for these (GL enums).
+_TRILINEAR_MIN, _LINEAR_MAG = (None, 0x2703), (None, 0x2601)
+
+
+def _far_field_applies(texture) -> bool:
+    """The far field needs a map within MOMENT_MAX_SIZE (memory bound) and the default trilinear
+    sampler (an asset that asks for NEAREST or no mipmaps gets exactly what it asked for: "mip")."""
+    return (max(texture.image.shape[:2]) <= MOMENT_MAX_SIZE and texture.min_filter in _TRILINEAR_MIN
+            and texture.mag_filter in _LINEAR_MAG)
 
 
 def material_defines(material: Material, options: ShadingOptions) -> tuple[str, ...]:
@@ -124,7 +140,7 @@ def material_defines(material: Material, options: ShadingOptions) -> tuple[str, 
                 energy = ext.energy_conserving if options.energy_conserving is None else options.energy_conserving
                 if energy:
                     defines.add("ENERGY_CONSERVING")
-                if options.scratch_filter == "farfield":
+                if options.scratch_filter == "farfield" and _far_field_applies(ext.scratch.texture):
                     defines.add("USE_SCRATCH_FARFIELD")
             if mode == "smooth" and options.newton_steps > 0:
                 defines.add(f"UNWARP_SMOOTH_NEWTON_STEPS={options.newton_steps}")

@@ -326,12 +326,13 @@ class Renderer:
             _set(program, "u_ScratchedAniso_wardRoughness", tuple(float(x) for x in ext.ward_roughness))
             _set(program, "u_ScratchedAniso_rotation", float(ext.rotation))
             ref = ext.scratch
-            if ref is not None and "u_ScratchedAniso_scratchTexture" in program:
+            if ref is not None and "u_ScratchedAniso_scratchMomentsA" in program:
+                unit = self._bind_moments(program, ref, unit)   # the far field reads these instead
+            elif ref is not None and "u_ScratchedAniso_scratchTexture" in program:
                 self._bind_texture(program, "u_ScratchedAniso_scratchTexture", ref, False, unit,
                                    base_level=self._scratch_filter == "base")
                 unit += 1
-                if "u_ScratchedAniso_momentsFirst" in program:
-                    unit = self._bind_moments(program, ref, unit)
+            if ref is not None:
                 transform = ref.transform
                 r = 0.0 if transform is None else float(transform.rotation)
                 signs = (1.0, 1.0) if transform is None else tuple(
@@ -352,7 +353,7 @@ class Renderer:
                 _set(program, "u_Anisotropy_texCoord", int(aniso.texture.texcoord))
 
     def _moment_textures(self, ref: TextureRef):
-        """The far field's two moment textures of a scratch map and scale (scratch_moments.py)."""
+        """The far field's two textures of a scratch map and scale (scratch_moments.py)."""
         from .scratch_moments import scratch_moments
 
         key = (id(ref.texture), float(ref.scale))
@@ -369,7 +370,7 @@ class Renderer:
 
     def _bind_moments(self, program, ref: TextureRef, unit: int) -> int:
         """Bind the moment textures from ``unit`` on (trilinear, the scratch map's wraps); next free unit."""
-        for name, texture in zip(("u_ScratchedAniso_momentsFirst", "u_ScratchedAniso_momentsSecond"),
+        for name, texture in zip(("u_ScratchedAniso_scratchMomentsA", "u_ScratchedAniso_scratchMomentsB"),
                                  self._moment_textures(ref)):
             texture.use(location=unit)
             self._sampler(ref, texture, trilinear=True).use(location=unit)
@@ -377,6 +378,7 @@ class Renderer:
             unit += 1
         image = ref.texture.image
         _set(program, "u_ScratchedAniso_scratchSize", (float(image.shape[1]), float(image.shape[0])))
+        _set(program, "u_ScratchedAniso_scratchMirror", mirror_axes(ref))
         return unit
 
     def _bind_lights(self, program, lights: list[Light]) -> None:

@@ -1,38 +1,41 @@
-"""The far-field statistics of a scratch map, computed when the texture is loaded (spec §4.10).
+"""The far-field textures of a scratch map, computed when the texture is loaded (spec §4.10).
 
 Per base texel the viewer decodes the clamped perturbation Δ of spec eq. (18), (19), (22) (before
 the texture-transform rotation and mirror of eq. (21): the shader turns the statistics,
 farfield.glsl) at S × S points of the texel's cell of the *bilinear reconstruction* (the field
 that the reference renderer's rays see, spec §6.5: for a map of independent texels it has about
-(2/3)² of the texels' variance, so texel moments would over-widen the lobe 2.25×), averages their
-moments over the cell, and uploads two float32 textures, the first moments (Δx, Δy) and the second
-moments (Δx², Δy², ΔxΔy, 0), whose mip chains GL builds by box filtering: moments average
-linearly, so every level holds the mean and second moment of Δ over its footprint (LEAN mapping,
-Olano & Baker 2010). No glTF property is involved: the statistics come from the scratch map and
-the material's ``scale`` alone.
+(2/3)² of the texels' variance, so texel moments would over-widen the lobe 2.25×), and averages
+their moments over the cell. Two float32 RGBA textures carry everything the far-field program
+reads, so it fetches two textures where the per-texel program fetches one (the scratch texture
+itself is not read):
 
-Memory is bounded: maps wider or taller than :data:`MOMENT_MAX_SIZE` texels are box-reduced by a
-power of two first (the far field is then coarser than one base texel for footprints of fewer
-than that many texels, where the per-texel Δ dominates the blend anyway: farfield.glsl).
-At the bound the two textures with their chains hold 2048² · 24 B · 4/3 = 128 MiB.
+- ``a`` = (the stored texel c/(2^b − 1), three channels, E[Δx]): its mipmapped normal gives the
+  per-texel Δ exactly as the mipmapped scratch texture does (eq. (F10)'s magnified end);
+- ``b`` = (E[Δy], E[Δx²], E[Δy²], E[ΔxΔy]).
 
-This is the viewer's own implementation (float32, chunked); the float64 model of the same
-statistics is ``burnish.conformance.farfield.moments``.
+GL builds the mip chains by box filtering: moments average linearly, so every level holds the
+mean and second moment of Δ over its footprint (LEAN mapping, Olano & Baker 2010). No glTF
+property is involved: the statistics come from the scratch map and the material's ``scale``.
+
+Memory is bounded: maps up to :data:`MOMENT_MAX_SIZE` texels a side get the far field
+(2048² · 32 B · 4/3 = 171 MiB at the bound); larger maps fall back to mipmapped Δ
+(programs.material_defines). This is the viewer's own implementation (float32, chunked); the
+float64 model of the same statistics is ``burnish.conformance.farfield.moments``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-#: Largest side of the moment textures' base level. 2048² float32 RGBA + RG with mip chains is
-#: 128 MiB; the loader accepts images up to 16384² (burnish.scene.images.MAX_IMAGE_SIZE).
+#: Largest side of a scratch map that gets the far field: 2048² float32 RGBA × 2 with mip chains
+#: is 171 MiB; the loader accepts images up to 16384² (burnish.scene.images.MAX_IMAGE_SIZE).
 MOMENT_MAX_SIZE = 2048
 #: Spec eq. (19): scaled decoded vectors shorter than 0.5 are invalid texels (Δ = 0).
 SCRATCH_MIN_LENGTH2 = 0.25
 #: Spec eq. (22): |Δ| ≤ 0.99.
 DELTA_MAX = 0.99
 #: Points per texel and axis at which the bilinear reconstruction is decoded (offsets (k + ½)/S − ½
-#: texel from the centre); maps reduced by f use S/f (at least 1).
+#: texel from the centre).
 SUBSAMPLES = 4
 #: Reconstruction points decoded at once: bounds the float32 temporaries to ~200 MB.
 _POINTS_PER_CHUNK = 1 << 22
@@ -57,26 +60,10 @@ def texel_deltas(texels: np.ndarray, bits: int, scale: float) -> np.ndarray:
     return np.where(length > DELTA_MAX, delta * (DELTA_MAX / np.maximum(length, DELTA_MAX)), delta).astype(np.float32)
 
 
-def reduction_factor(width: int, height: int) -> int:
-    """The power of two f with max(W, H)/f ≤ MOMENT_MAX_SIZE (1 for maps within the bound)."""
-    factor = 1
-    while max(width, height) > MOMENT_MAX_SIZE * factor:
-        factor *= 2
-    return factor
-
-
-def _block_mean(image: np.ndarray, factor: int) -> np.ndarray:
-    """Mean over factor × factor blocks (the last, partial blocks over the texels they have)."""
-    if factor == 1:
-        return image
-    for axis in (0, 1):
-        n = image.shape[axis]
-        starts = np.arange(0, n, factor)
-        counts = np.minimum(starts + factor, n) - starts
-        shape = [1] * image.ndim
-        shape[axis] = len(starts)
-        image = np.add.reduceat(image, starts, axis=axis) / counts.reshape(shape).astype(np.float32)
-    return image
+def _cell_mean(image: np.ndarray, points: int) -> np.ndarray:
+    """Mean over points × points blocks: the reconstruction points of each texel's cell."""
+    h, w = image.shape[0] // points, image.shape[1] // points
+    return image.reshape(h, points, w, points, image.shape[-1]).mean(axis=(1, 3), dtype=np.float32)
 
 
 def _upsample(unorm: np.ndarray, axis: int, points: int, repeat: bool, padded: bool = False) -> np.ndarray:
@@ -105,11 +92,12 @@ def _upsample(unorm: np.ndarray, axis: int, points: int, repeat: bool, padded: b
 
 def scratch_moments(texels: np.ndarray, bits: int, scale: float, repeat_s: bool = True,
                     repeat_t: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """The base levels of the two moment textures of a scratch map.
+    """The base levels ``a``, ``b`` of the two far-field textures of a scratch map.
 
     Parameters
     ----------
-    texels : (H, W, C) uint8 or uint16, the stored scratch map (row 0 = the image's first row)
+    texels : (H, W, C) uint8 or uint16, the stored scratch map (row 0 = the image's first row),
+        at most MOMENT_MAX_SIZE a side
     bits : 8 or 16
     scale : normalTextureInfo.scale of the material's scratch texture
     repeat_s, repeat_t : the sampler wraps (REPEAT) along u and v; otherwise the reconstruction
@@ -117,21 +105,21 @@ def scratch_moments(texels: np.ndarray, bits: int, scale: float, repeat_s: bool 
 
     Returns
     -------
-    first : (H', W', 2) float32, (Δx, Δy); second : (H', W', 4) float32, (Δx², Δy², ΔxΔy, 0)
-        H' = ceil(H/f), W' = ceil(W/f) with f = :func:`reduction_factor`.
+    a : (H, W, 4) float32, (c/(2^b − 1) three channels, E[Δx])
+    b : (H, W, 4) float32, (E[Δy], E[Δx²], E[Δy²], E[ΔxΔy])
     """
     texels = np.asarray(texels)
     if texels.ndim == 2:
         texels = texels[..., None]
     h, w = texels.shape[:2]
+    if max(h, w) > MOMENT_MAX_SIZE:
+        raise ValueError(f"scratch map {w} × {h} exceeds the far field's {MOMENT_MAX_SIZE} texels a side")
     if texels.shape[-1] < 3:
         texels = np.repeat(texels[..., :1], 3, axis=-1)
-    factor = reduction_factor(w, h)
-    points = max(1, SUBSAMPLES // factor)
-    rows_per_chunk = max(1, _POINTS_PER_CHUNK // (w * points * points))
-    step = max(factor, (rows_per_chunk // factor) * factor)
+    points = SUBSAMPLES
+    step = max(1, _POINTS_PER_CHUNK // (w * points * points))
     maximum = np.float32((1 << bits) - 1)
-    firsts, seconds = [], []
+    a_rows, b_rows = [], []
     for row in range(0, h, step):
         rows = np.arange(row - 1, min(row + step, h) + 1)
         rows = np.mod(rows, h) if repeat_t else np.clip(rows, 0, h - 1)
@@ -139,8 +127,8 @@ def scratch_moments(texels: np.ndarray, bits: int, scale: float, repeat_s: bool 
         field = _upsample(_upsample(unorm, 1, points, repeat_s), 0, points, repeat_t, padded=True)
         delta = texel_deltas(field * maximum, bits, scale)  # decode at each reconstruction point
         x, y = delta[..., 0], delta[..., 1]
-        second = np.stack((x * x, y * y, x * y, np.zeros_like(x)), axis=-1)
-        firsts.append(_block_mean(delta, factor * points))
-        seconds.append(_block_mean(second, factor * points))
-    return (np.ascontiguousarray(np.concatenate(firsts), np.float32),
-            np.ascontiguousarray(np.concatenate(seconds), np.float32))
+        moments = _cell_mean(np.stack((x, y, x * x, y * y, x * y), axis=-1), points)
+        a_rows.append(np.concatenate((unorm[1:-1], moments[..., :1]), axis=-1))
+        b_rows.append(moments[..., 1:])
+    return (np.ascontiguousarray(np.concatenate(a_rows), np.float32),
+            np.ascontiguousarray(np.concatenate(b_rows), np.float32))

@@ -44,8 +44,10 @@ uniform int u_Material_emissiveTexCoord;
 uniform vec2 u_Material_emissiveMirror;
 #endif
 
-#if defined(HAS_SCRATCH_MAP)
+#if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)
 uniform sampler2D u_ScratchedAniso_scratchTexture;   // UNORM 8 or 16 bit, linear
+#endif
+#if defined(HAS_SCRATCH_MAP)
 uniform mat3 u_ScratchedAniso_scratchUVTransform;
 uniform int u_ScratchedAniso_scratchTexCoord;
 uniform vec2 u_ScratchedAniso_scratchMirror;
@@ -54,10 +56,11 @@ uniform vec2 u_ScratchedAniso_scratchRotation;       // (cos r, sin r), r = KHR_
 uniform vec2 u_ScratchedAniso_scratchScaleSign;      // signs of KHR_texture_transform.scale
 #endif
 #if defined(HAS_SCRATCH_MAP) && defined(USE_SCRATCH_FARFIELD)
-// The far-field statistics (spec §4.10, viewer/scratch_moments.py): float32 moments of Δ_texel
-// before eq. (21), trilinear with full mip chains, addressed like the scratch texture.
-uniform sampler2D u_ScratchedAniso_momentsFirst;     // (E[Δx], E[Δy])
-uniform sampler2D u_ScratchedAniso_momentsSecond;    // (E[Δx²], E[Δy²], E[ΔxΔy])
+// The far-field textures (spec §4.10, viewer/scratch_moments.py), float32, trilinear with full
+// mip chains, addressed like the scratch texture; moments of Δ before eq. (21). They replace the
+// scratch texture: two fetches where the per-texel program makes one.
+uniform sampler2D u_ScratchedAniso_scratchMomentsA;  // (stored texel c/(2^b − 1), E[Δx])
+uniform sampler2D u_ScratchedAniso_scratchMomentsB;  // (E[Δy], E[Δx²], E[Δy²], E[ΔxΔy])
 uniform vec2 u_ScratchedAniso_scratchSize;           // base level of the scratch map, texels
 #include "farfield.glsl"
 #endif
@@ -79,7 +82,7 @@ vec3 materialNormal(vec2 uv0, vec2 uv1)
 }
 #endif
 
-#if defined(HAS_SCRATCH_MAP)
+#if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)
 // The clamped perturbation Δ in (T, B) of spec eq. (18)–(22) at this fragment.
 vec2 scratchDelta(vec2 uv0, vec2 uv1)
 {
@@ -93,25 +96,29 @@ vec2 scratchDelta(vec2 uv0, vec2 uv1)
 #if defined(HAS_SCRATCH_MAP) && defined(USE_SCRATCH_FARFIELD)
 // Footprint blend of spec eq. (F10): 0 up to one texel per pixel (the per-texel Δ, exactly),
 // 1 from two texels per pixel on (the footprint's moments), linear in the level of detail between.
-float farFieldBlend(vec2 uv)
+float farFieldBlend(vec2 dx, vec2 dy)
 {
-    vec2 dx = dFdx(uv) * u_ScratchedAniso_scratchSize;
-    vec2 dy = dFdy(uv) * u_ScratchedAniso_scratchSize;
-    float lod = 0.5 * log2(max(max(dot(dx, dx), dot(dy, dy)), 1e-30));   // GL 4.6 eq. (8.7), isotropic
+    vec2 tx = dx * u_ScratchedAniso_scratchSize, ty = dy * u_ScratchedAniso_scratchSize;
+    float lod = 0.5 * log2(max(max(dot(tx, tx), dot(ty, ty)), 1e-30));   // GL 4.6 eq. (8.7), isotropic
     return clamp(lod, 0.0, 1.0);
 }
 
-// The statistics of Δ in (T, B) over this fragment's footprint: w.xy = μ, and Σ (returned in
-// sigma); spec eq. (F3), (F4), (F10). At magnification μ is the per-texel Δ and Σ = 0.
+// The statistics of Δ in (T, B) over this fragment's footprint: returns μ, writes Σ; spec eq.
+// (F3), (F4), (F10). Magnified (blend 0): μ is the per-texel Δ of the (mipmapped) stored texel,
+// exactly as scratchDelta of the per-texel program, and Σ = 0.
 vec2 scratchStatistics(vec2 uv0, vec2 uv1, out vec3 sigma)
 {
     vec2 uv = slotUV(uv0, uv1, u_ScratchedAniso_scratchTexCoord, u_ScratchedAniso_scratchUVTransform);
-    float blend = farFieldBlend(uv);
-    vec2 texelDelta = scratchDelta(uv0, uv1);
-    vec2 first = sampleSlot(u_ScratchedAniso_momentsFirst, uv, u_ScratchedAniso_scratchMirror).xy;
-    vec3 second = sampleSlot(u_ScratchedAniso_momentsSecond, uv, u_ScratchedAniso_scratchMirror).xyz;
+    vec2 dx = dFdx(uv), dy = dFdy(uv);
+    vec2 mirror = u_ScratchedAniso_scratchMirror;
     vec2 rotation = u_ScratchedAniso_scratchRotation, signs = u_ScratchedAniso_scratchScaleSign;
-    sigma = blend * rotateCovariance(scratchCovariance(first, second), rotation, signs);
+    vec4 a = sampleSlotGrad(u_ScratchedAniso_scratchMomentsA, uv, mirror, dx, dy);
+    vec4 b = sampleSlotGrad(u_ScratchedAniso_scratchMomentsB, uv, mirror, dx, dy);
+    vec2 texelDelta = deltaFromNormal(decodeTexel(a.xyz), u_ScratchedAniso_scratchScale);
+    texelDelta = clampDelta(rotateDelta(texelDelta, rotation, signs));
+    float blend = farFieldBlend(dx, dy);
+    vec2 first = vec2(a.w, b.x);
+    sigma = blend * rotateCovariance(scratchCovariance(first, b.yzw), rotation, signs);
     vec2 mu = !any(isinf(first)) && !any(isnan(first)) ? rotateDelta(first, rotation, signs) : vec2(0.0);
     return clampDelta(mix(texelDelta, mu, blend));
 }

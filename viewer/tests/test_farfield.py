@@ -129,26 +129,31 @@ def _model_moments(texels, scale, points, wrap=REPEAT):
 def test_moment_textures_match_the_model(wrap):
     """viewer.scratch_moments (float32, chunked, 4 × 4 reconstruction points per texel) against
     the float64 model of the same moments, for both edge rules; float32 rounding of values ≤ 1
-    (2e-6). Also: the reconstruction's variance is below the texels' (independent texels)."""
+    (2e-6). The stored texel rides along unchanged (the per-texel Δ of the far-field program).
+    Also: the reconstruction's variance is below the texels' (independent texels)."""
     texels = random_scratch_map(seed=3, size=24)
-    first, second = scratch_moments(texels, 16, SCRATCH_SCALE, wrap == REPEAT, wrap == REPEAT)
+    a, b = scratch_moments(texels, 16, SCRATCH_SCALE, wrap == REPEAT, wrap == REPEAT)
     want = _model_moments(texels, SCRATCH_SCALE, 4, wrap)
-    np.testing.assert_allclose(first, want[..., :2], atol=2e-6)
-    np.testing.assert_allclose(second[..., :3], want[..., 2:], atol=2e-6)
+    np.testing.assert_allclose(a[..., :3], texels / 65535.0, rtol=1e-7)
+    np.testing.assert_allclose(np.concatenate((a[..., 3:], b), -1), want, atol=2e-6)
     texel_delta = clamp_delta(delta_from_normal(decode_texel(texels, 16), SCRATCH_SCALE))
     top = moment_mip_chain(want)[-1][0, 0]
     assert covariance(top[:2], top[2:])[0] < 0.8 * np.var(texel_delta[..., 0])
 
 
-def test_moment_textures_of_a_large_map_are_bounded():
-    """A 4100 × 8 map exceeds MOMENT_MAX_SIZE (2048) and is box-reduced by 4 (4100/4 → 1025
-    columns, the last block partial; one reconstruction point per texel): memory is bounded, the
-    means are kept."""
-    texels = np.tile(random_scratch_map(seed=5, size=8), (1, 513, 1))[:, :4100]
-    first, second = scratch_moments(texels, 16, 1.0)
-    assert first.shape == (2, 1025, 2) and second.shape == (2, 1025, 4)
-    full = clamp_delta(delta_from_normal(decode_texel(texels, 16), 1.0))
-    np.testing.assert_allclose(first[:, :-1].reshape(-1, 2).mean(0), full[:, :4096].reshape(-1, 2).mean(0), atol=1e-6)
+def test_far_field_falls_back_to_mip_above_the_memory_bound():
+    """A scratch map wider than MOMENT_MAX_SIZE gets no USE_SCRATCH_FARFIELD (its two float32
+    chains would exceed 171 MiB) and scratch_moments refuses it; one within the bound gets it."""
+    from burnish.viewer.programs import ShadingOptions, material_defines
+    from burnish.viewer.scratch_moments import MOMENT_MAX_SIZE
+
+    small = scene(1.0, random_scratch_map(size=4)).materials[0]
+    large = scene(1.0, np.zeros((1, MOMENT_MAX_SIZE + 1, 3), np.uint16)).materials[0]
+    assert "USE_SCRATCH_FARFIELD" in material_defines(small, ShadingOptions())
+    assert "USE_SCRATCH_FARFIELD" not in material_defines(large, ShadingOptions())
+    assert "USE_SCRATCH_FARFIELD" not in material_defines(small, ShadingOptions(scratch_filter="mip"))
+    with pytest.raises(ValueError, match="exceeds"):
+        scratch_moments(np.zeros((1, MOMENT_MAX_SIZE + 1, 3), np.uint16), 16, 1.0)
 
 
 def run_probes(ctx, programs, defines, rows):
