@@ -35,45 +35,56 @@ SCRATCH_MIN_LENGTH2 = 0.25
 #: Spec eq. (22): |Δ| ≤ 0.99.
 DELTA_MAX = 0.99
 #: Points per texel and axis at which the bilinear reconstruction is decoded (offsets (k + ½)/S − ½
-#: texel from the centre).
+#: texel from the centre); maps wider or taller than SUBSAMPLES_FULL_SIZE use SUBSAMPLES // 2, so
+#: that a 2048² map loads in seconds (the midpoint rule's error on the within-texel variance
+#: grows from ~6 % to ~25 %, a small part of a minified footprint's variance).
 SUBSAMPLES = 4
-#: Reconstruction points decoded at once: bounds the float32 temporaries to ~200 MB.
-_POINTS_PER_CHUNK = 1 << 22
+SUBSAMPLES_FULL_SIZE = 1024
+#: Reconstruction points decoded at once: 1 MiB arrays stay in cache (measured 1.2 s for a 512²
+#: map against 2.0 s with 4 Mi-point chunks).
+_POINTS_PER_CHUNK = 1 << 18
+
+
+def unit_deltas(nx: np.ndarray, ny: np.ndarray, nz: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray]:
+    """Δ of spec eq. (18), (19), (22) from decoded components n = 2c/(2^b − 1) − 1 (float32 arrays
+    of one shape) → (Δx, Δy). Invalid vectors (|n_s|² < 0.25, n_s.z ≤ 0, non-finite) give 0."""
+    nx, ny = np.float32(scale) * nx, np.float32(scale) * ny
+    length2 = nx * nx + ny * ny + nz * nz
+    valid = (length2 >= SCRATCH_MIN_LENGTH2) & (nz > 0.0) & np.isfinite(length2)
+    inv = np.where(valid, 1.0 / np.sqrt(np.where(valid, length2, np.float32(1.0))), np.float32(0.0))
+    dx, dy = nx * inv, ny * inv
+    norm = np.sqrt(dx * dx + dy * dy)
+    clamp = np.where(norm > DELTA_MAX, np.float32(DELTA_MAX) / np.maximum(norm, np.float32(DELTA_MAX)), np.float32(1.0))
+    return (dx * clamp).astype(np.float32), (dy * clamp).astype(np.float32)
 
 
 def texel_deltas(texels: np.ndarray, bits: int, scale: float) -> np.ndarray:
     """Δ_texel of spec eq. (18), (19), (22) for stored texels (..., C) → (..., 2) float32.
 
     One- and two-channel images are read as the renderer's swizzle reads them (R in x, y and z).
-    Invalid texels (|n_s|² < 0.25, n_s.z ≤ 0) give 0.
     """
     t = np.asarray(texels)
     if t.shape[-1] < 3:
         t = np.repeat(t[..., :1], 3, axis=-1)
     n = 2.0 * t[..., :3].astype(np.float32) / np.float32((1 << bits) - 1) - 1.0
-    nx, ny, nz = np.float32(scale) * n[..., 0], np.float32(scale) * n[..., 1], n[..., 2]
-    length2 = nx * nx + ny * ny + nz * nz
-    valid = (length2 >= SCRATCH_MIN_LENGTH2) & (nz > 0.0) & np.isfinite(length2)
-    inv = np.where(valid, 1.0 / np.sqrt(np.where(valid, length2, 1.0)), 0.0).astype(np.float32)
-    delta = np.stack((nx * inv, ny * inv), axis=-1)
-    length = np.sqrt(np.sum(delta * delta, axis=-1, keepdims=True))
-    return np.where(length > DELTA_MAX, delta * (DELTA_MAX / np.maximum(length, DELTA_MAX)), delta).astype(np.float32)
+    return np.stack(unit_deltas(n[..., 0], n[..., 1], n[..., 2], scale), axis=-1)
 
 
 def _cell_mean(image: np.ndarray, points: int) -> np.ndarray:
-    """Mean over points × points blocks: the reconstruction points of each texel's cell."""
+    """Mean over points × points blocks of a 2-D array: the reconstruction points of each cell."""
     h, w = image.shape[0] // points, image.shape[1] // points
-    return image.reshape(h, points, w, points, image.shape[-1]).mean(axis=(1, 3), dtype=np.float32)
+    return image.reshape(h, points, w, points).sum(axis=3).sum(axis=1) * np.float32(1.0 / (points * points))
 
 
-def _upsample(unorm: np.ndarray, axis: int, points: int, repeat: bool, padded: bool = False) -> np.ndarray:
-    """Bilinear values at ``points`` offsets per texel along ``axis`` (float32).
+def _upsample(channel: np.ndarray, axis: int, points: int, repeat: bool, padded: bool = False) -> np.ndarray:
+    """Bilinear values of a 2-D float32 array at ``points`` offsets (k + ½)/points − ½ per texel
+    along ``axis``.
 
     With ``padded`` the first and last entries along the axis are neighbours only (the chunk's
     halo rows) and are dropped; otherwise the neighbours past the edges wrap (REPEAT) or repeat
     the edge texel (CLAMP_TO_EDGE, and MIRRORED_REPEAT, whose mirror image of texel −1 is texel 0).
     """
-    a = np.moveaxis(unorm, axis, 0)
+    a = channel if axis == 0 else channel.T
     if padded:
         prev, cur, nxt = a[:-2], a[1:-1], a[2:]
     elif repeat:
@@ -81,13 +92,12 @@ def _upsample(unorm: np.ndarray, axis: int, points: int, repeat: bool, padded: b
     else:
         prev = np.concatenate((a[:1], a[:-1]))
         cur, nxt = a, np.concatenate((a[1:], a[-1:]))
-    outs = []
+    out = np.empty((cur.shape[0], points) + cur.shape[1:], np.float32)
     for k in range(points):
         offset = np.float32((k + 0.5) / points - 0.5)
-        outs.append(cur + offset * (cur - prev) if offset < 0 else cur + offset * (nxt - cur))
-    stacked = np.stack(outs, axis=1)                       # (n, points, ...)
-    merged = stacked.reshape((stacked.shape[0] * points,) + stacked.shape[2:])
-    return np.moveaxis(merged, 0, axis)
+        out[:, k] = cur + offset * (cur - prev) if offset < 0 else cur + offset * (nxt - cur)
+    merged = out.reshape((cur.shape[0] * points,) + cur.shape[1:])
+    return merged if axis == 0 else np.ascontiguousarray(merged.T)
 
 
 def scratch_moments(texels: np.ndarray, bits: int, scale: float, repeat_s: bool = True,
@@ -116,7 +126,7 @@ def scratch_moments(texels: np.ndarray, bits: int, scale: float, repeat_s: bool 
         raise ValueError(f"scratch map {w} × {h} exceeds the far field's {MOMENT_MAX_SIZE} texels a side")
     if texels.shape[-1] < 3:
         texels = np.repeat(texels[..., :1], 3, axis=-1)
-    points = SUBSAMPLES
+    points = SUBSAMPLES if max(h, w) <= SUBSAMPLES_FULL_SIZE else SUBSAMPLES // 2
     step = max(1, _POINTS_PER_CHUNK // (w * points * points))
     maximum = np.float32((1 << bits) - 1)
     a_rows, b_rows = [], []
@@ -124,11 +134,11 @@ def scratch_moments(texels: np.ndarray, bits: int, scale: float, repeat_s: bool 
         rows = np.arange(row - 1, min(row + step, h) + 1)
         rows = np.mod(rows, h) if repeat_t else np.clip(rows, 0, h - 1)
         unorm = texels[rows, :, :3].astype(np.float32) / maximum     # the chunk with one halo row each side
-        field = _upsample(_upsample(unorm, 1, points, repeat_s), 0, points, repeat_t, padded=True)
-        delta = texel_deltas(field * maximum, bits, scale)  # decode at each reconstruction point
-        x, y = delta[..., 0], delta[..., 1]
-        moments = _cell_mean(np.stack((x, y, x * x, y * y, x * y), axis=-1), points)
-        a_rows.append(np.concatenate((unorm[1:-1], moments[..., :1]), axis=-1))
-        b_rows.append(moments[..., 1:])
+        n = [2.0 * _upsample(_upsample(np.ascontiguousarray(unorm[..., c]), 1, points, repeat_s), 0, points,
+                             repeat_t, padded=True) - 1.0 for c in range(3)]
+        x, y = unit_deltas(n[0], n[1], n[2], scale)                  # Δ at each reconstruction point
+        means = [_cell_mean(m, points) for m in (x, y, x * x, y * y, x * y)]
+        a_rows.append(np.concatenate((unorm[1:-1], means[0][..., None]), axis=-1))
+        b_rows.append(np.stack(means[1:], axis=-1))
     return (np.ascontiguousarray(np.concatenate(a_rows), np.float32),
             np.ascontiguousarray(np.concatenate(b_rows), np.float32))
