@@ -263,3 +263,27 @@ def test_farfield_covariance_guard_in_model_and_shader_agree():
     np.testing.assert_allclose(sigma[0], (0.0, 0.01, 0.0), atol=1e-15)  # Σxx = 0.08 − 0.09 < 0 → 0, Σxy → 0
     np.testing.assert_allclose(sigma[1], (0.0, 0.01, 0.0), atol=1e-15)
     np.testing.assert_array_equal(sigma[2], 0.0)
+
+
+def test_scratch_filter_option_names_and_conformance_default(ctx):
+    """The interface H15T measures with: scratch_filter in {farfield, mip, base} (the CLI's copy of
+    the names equals programs.SCRATCH_FILTERS), None = farfield, or base under
+    conformance_sampling (spec §6.5: the stored references sample the base level), where an
+    explicit farfield still compiles the far field; anything else is refused."""
+    from burnish.viewer import programs, render_cli
+
+    assert render_cli.SCRATCH_FILTERS == programs.SCRATCH_FILTERS == ("farfield", "mip", "base")
+    renderer = Renderer(ctx, scene(1.0, random_scratch_map(size=4)))
+    material = renderer.scene.materials[0]
+
+    def defines(**settings):
+        return programs.material_defines(material, renderer.shading_options(RenderSettings(8, 8, **settings)))
+
+    assert "USE_SCRATCH_FARFIELD" in defines()
+    assert "USE_SCRATCH_FARFIELD" not in defines(conformance_sampling=True)
+    assert "USE_SCRATCH_FARFIELD" in defines(conformance_sampling=True, scratch_filter="farfield")
+    assert "USE_SCRATCH_FARFIELD" not in defines(scratch_filter="mip")
+    assert "USE_SCRATCH_FARFIELD" not in defines(scratch_filter="base")
+    renderer.release()
+    with pytest.raises(ValueError, match="scratch_filter"):
+        RenderSettings(8, 8, scratch_filter="trilinear")
