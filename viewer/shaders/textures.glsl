@@ -11,7 +11,7 @@ vec2 slotUV(vec2 uv0, vec2 uv1, int set, mat3 transform)
 // coordinate into [0, 1], and a bilinear footprint then reads exactly the texels and weights of
 // GL's mirrored addressing. textureGrad keeps the level of detail of the unfolded coordinate.
 // Addressing only: the values are not mirrored (spec §3.4, Δ is not flipped in mirrored tiles).
-// sampleSlotGrad takes the derivatives from the caller (fetches inside non-uniform control flow).
+// sampleSlotGrad takes the derivatives from a caller that needs them too (the far field's blend).
 vec4 sampleSlotGrad(sampler2D tex, vec2 uv, vec2 mirror, vec2 dx, vec2 dy)
 {
     vec2 folded = 1.0 - abs(1.0 - mod(uv, 2.0));      // 0 → 0, 1 → 1, 2 → 0, −0.25 → 0.25
