@@ -111,12 +111,24 @@ RUN = [e for e in examples() if not any(_command(e).startswith(prefix) or e.star
                                         for prefix in NOT_RUN)]
 
 
+def _expand(word: str, folder: Path) -> list[str]:
+    """What a POSIX shell passes for one word: a quoted word loses its quotes and is not globbed
+    (``'fig12*'`` reaches the command as ``fig12*``); an unquoted pattern becomes its sorted
+    matches, or stays as written when nothing matches (bash without ``nullglob``)."""
+    import glob
+
+    if word[:1] in "'\"":
+        return shlex.split(word)
+    if any(c in word for c in "*?["):
+        return sorted(glob.glob(word, root_dir=folder)) or [word]
+    return [word]
+
+
 def _run(command: str, folder: Path) -> tuple[int, str]:
     """Exit status and output of one example. Plain ``burnish`` commands run in this process
     (burnish.cli.main, with the shell's globbing done by glob): a Python start per example costs
     seconds on a loaded CI machine. The window examples run under xvfb-run in a subprocess."""
     import contextlib
-    import glob
     import io
 
     if command.startswith("xvfb-run"):
@@ -128,8 +140,8 @@ def _run(command: str, folder: Path) -> tuple[int, str]:
 
     command, _, redirect = command.partition(" > ")      # `burnish … > file`: stdout into the file
     words = []
-    for word in shlex.split(command)[1:]:
-        words += sorted(glob.glob(word, root_dir=folder)) if any(c in word for c in "*?[") else [word]
+    for word in shlex.split(command, posix=False)[1:]:
+        words += _expand(word, folder)
     out, err = io.StringIO(), io.StringIO()
     previous = Path.cwd()
     os.chdir(folder)
@@ -174,3 +186,15 @@ def test_examples_are_found_and_every_skip_is_still_needed():
     assert any(e.startswith("burnish material import") for e in everything)
     for prefix in NOT_RUN:
         assert any(_command(e).startswith(prefix) for e in everything), f"no example starts with {prefix!r}"
+
+
+def test_examples_see_the_words_a_shell_would_pass(tmp_path):
+    """The in-process runner globs as bash does: `conform render 'fig12*'` must reach the command as
+    the pattern fig12* (a quoted word), not as an empty match list, which renders every case."""
+    (tmp_path / "a1.png").write_bytes(b"")
+    (tmp_path / "a2.png").write_bytes(b"")
+    assert _expand("'fig12*'", tmp_path) == ["fig12*"]
+    assert _expand('"two words"', tmp_path) == ["two words"]
+    assert _expand("a*.png", tmp_path) == ["a1.png", "a2.png"]
+    assert _expand("b*.png", tmp_path) == ["b*.png"]
+    assert _expand("--size", tmp_path) == ["--size"]
