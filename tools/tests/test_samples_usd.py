@@ -36,6 +36,10 @@ RENDER_SIZE = (96, 64)
 # image's maximum radiance. An identical scene renders bit for bit alike (same program, same
 # inputs); measured on llvmpipe the largest difference is 1e-6 of the maximum (the kettles).
 RENDER_TOLERANCE = 1e-3
+# Environment samples per pixel: the two scenes are rendered by one program with one sample
+# pattern per pixel, so the count does not enter the comparison (an identical scene matches at
+# any count); at the viewer's default (512) an environment view costs seconds on llvmpipe.
+RENDER_SAMPLES = 32
 
 
 def test_twins_cover_the_paper_figures_and_five_more():
@@ -106,7 +110,7 @@ def _render(scene, view_spec) -> np.ndarray:
         scene.lights.append(headlight(view))
     renderer = Renderer(headless_context(), scene, environment)
     try:
-        return renderer.render(view, RenderSettings(width, height))
+        return renderer.render(view, RenderSettings(width, height, samples=RENDER_SAMPLES))
     finally:
         renderer.release()
 
