@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from burnish.tools.validate.reading import GLB_MAGIC, GlbError, decode_json, parse_glb
+from burnish.tools.validate.reading import GlbError, read_container
 from burnish.tools.validate.report import ERROR, EXTENSION, WARNING
 from burnish.tools.validate.rules import validate_json
 from burnish.tools.validate.values import index_message, pointer_join, preview
@@ -132,24 +132,13 @@ def _read(path: Path, file: str):
         data = read_file(path.resolve(), MAX_DECODED_BYTES, name="the file")
     except ConfinementError as error:
         raise SceneError(f"{file}: {error}") from None
-    glb_bin, bin_length = None, None
-    if path.suffix.lower() == ".glb" or data.startswith(GLB_MAGIC):
-        kind = "glb"
-        try:
-            chunks = parse_glb(data)
-        except GlbError as error:
-            raise SceneError(f"{file}: {error}") from None
-        if chunks.problems:
-            raise SceneError(f"{file}: {chunks.problems[0]}")
-        document, diagnostics = decode_json(chunks.json_bytes, file, chunks.json_offset)
-        if chunks.bin_offset is not None:
-            bin_length = chunks.bin_length
-            glb_bin = data[chunks.bin_offset:chunks.bin_offset + bin_length]
-    else:
-        kind = "gltf"
-        document, diagnostics = decode_json(data, file)
+    try:
+        container = read_container(data, path, file)
+    except GlbError as error:
+        raise SceneError(f"{file}: {error}") from None
+    document, diagnostics, glb_bin = container.document, container.diagnostics, container.glb_bin
     if document is not None:
-        diagnostics += validate_json(document, file=file, kind=kind, bin_chunk_bytes=bin_length)
+        diagnostics += validate_json(document, file=file, kind=container.kind, bin_chunk_bytes=container.bin_length)
     errors = [d for d in diagnostics if d.severity == ERROR]
     if errors:
         more = f" (and {len(errors) - 1} more; `burnish validate {file}` lists them)" if len(errors) > 1 else ""

@@ -23,7 +23,7 @@ import numpy as np
 
 from burnish.errors import UsageError
 from burnish.tools.validate.reading import (GLB_CHUNK_BIN, GLB_CHUNK_JSON, GLB_MAGIC, GLB_VERSION, GlbError,
-                                            decode_json, parse_glb)
+                                            read_container)
 from burnish.tools.validate.report import ERROR
 from burnish.tools.validate.values import find_non_finite
 
@@ -69,20 +69,12 @@ class Asset:
     @classmethod
     def from_bytes(cls, data: bytes, path: Path) -> "Asset":
         file = str(path)
-        glb_bin = None
-        is_glb = path.suffix.lower() == ".glb" or data.startswith(GLB_MAGIC)
-        if is_glb:
-            try:
-                chunks = parse_glb(data)
-            except GlbError as error:
-                raise UsageError(f"{file}: {error}") from None
-            if chunks.problems:
-                raise UsageError(f"{file}: {chunks.problems[0]}")
-            document, problems = decode_json(chunks.json_bytes, file, chunks.json_offset)
-            if chunks.bin_offset is not None:
-                glb_bin = data[chunks.bin_offset:chunks.bin_offset + chunks.bin_length]
-        else:
-            document, problems = decode_json(data, file)
+        try:
+            container = read_container(data, path, file)
+        except GlbError as error:
+            raise UsageError(f"{file}: {error}") from None
+        document, problems, glb_bin = container.document, container.diagnostics, container.glb_bin
+        is_glb = container.kind == "glb"
         errors = [p for p in problems if p.severity == ERROR]
         if document is None or errors:
             raise UsageError(errors[0].format() if errors else f"{file}: not glTF JSON")

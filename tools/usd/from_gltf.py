@@ -52,21 +52,13 @@ class GltfSource:
         from burnish.scene.accessors import Buffers
         from burnish.scene.document import Document
         from burnish.scene.meshes import Meshes
-        from burnish.tools.validate.reading import GLB_MAGIC, decode_json, parse_glb
+        from burnish.tools.validate.reading import read_container
 
         self.path, self.file = path, str(path)
         scene = gltf.load(path)                      # raises SceneError (exit 2) on anything unsafe
         self.warnings = list(scene.warnings)
-        data = path.read_bytes()
-        self.glb_bin = None
-        if path.suffix.lower() == ".glb" or data.startswith(GLB_MAGIC):
-            chunks = parse_glb(data)
-            json_bytes, offset = chunks.json_bytes, chunks.json_offset
-            if chunks.bin_offset is not None:
-                self.glb_bin = data[chunks.bin_offset:chunks.bin_offset + chunks.bin_length]
-        else:
-            json_bytes, offset = data, 0
-        self.json, _ = decode_json(json_bytes, self.file, offset)
+        container = read_container(path.read_bytes(), path, self.file)   # gltf.load has checked it
+        self.json, self.glb_bin = container.document, container.glb_bin
         self.doc = Document(self.json, file=self.file, folder=path.parent, glb_bin=self.glb_bin)
         self.buffers = Buffers(self.doc)
         self.meshes = Meshes(self.doc, self.buffers, scene.materials)

@@ -141,6 +141,50 @@ def parse_glb(data: bytes) -> GlbChunks:
     return GlbChunks(json_chunk[0], json_chunk[1], bin_length, problems, bin_offset)
 
 
+@dataclass
+class Container:
+    """A glTF file split by :func:`read_container`.
+
+    Attributes
+    ----------
+    kind : "glb" or "gltf"
+    document : the parsed JSON, or None when it does not parse (``diagnostics`` say why)
+    diagnostics : list of Diagnostic from decoding the JSON (a byte-order mark, bad UTF-8, bad JSON)
+    glb_bin : bytes or None
+        The GLB's BIN chunk data as stored (shorter than ``bin_length`` in a truncated file).
+    bin_length : int or None
+        The BIN chunk's declared length; None for a .gltf or a GLB without one.
+    """
+
+    kind: str
+    document: object
+    diagnostics: list
+    glb_bin: bytes | None = None
+    bin_length: int | None = None
+
+
+def read_container(data: bytes, path: Path, file: str) -> Container:
+    """Split a .gltf or .glb file's bytes into its JSON document and BIN chunk: the one reader of
+    the container for the scene loader, ``burnish material`` and the USD converter.
+
+    A file named .glb, or starting with the GLB magic, is read as GLB (glTF 2.0 §4.4). Raises
+    :class:`GlbError` when the GLB's JSON cannot be reached or its layout is broken (the first of
+    :attr:`GlbChunks.problems`); callers wrap it in their own error with the file name.
+    ``burnish validate`` reads GLBs itself with :func:`parse_glb`, to report every problem.
+    """
+    if path.suffix.lower() != ".glb" and not data.startswith(GLB_MAGIC):
+        document, diagnostics = decode_json(data, file)
+        return Container("gltf", document, diagnostics)
+    chunks = parse_glb(data)
+    if chunks.problems:
+        raise chunks.problems[0]
+    document, diagnostics = decode_json(chunks.json_bytes, file, chunks.json_offset)
+    glb_bin = None
+    if chunks.bin_offset is not None:
+        glb_bin = data[chunks.bin_offset:chunks.bin_offset + chunks.bin_length]
+    return Container("glb", document, diagnostics, glb_bin, chunks.bin_length)
+
+
 def decode_json(data: bytes, file: str, base_offset: int = 0):
     """Parse UTF-8 JSON bytes; returns ``(document or None, diagnostics)``."""
     diagnostics = []
