@@ -210,9 +210,11 @@ def _probes(distribution, rng, n=64):
 
 
 @pytest.mark.parametrize("distribution", ["ashikhmin-shirley", "ward", "ggx"])
-@pytest.mark.parametrize("mode", ["linear", "smooth"])
-def test_farfield_glsl_matches_model_on_probes(ctx, programs, distribution, mode):
-    """D_FarField, the widened widths and the mass scale of farfield.glsl against the float64 model.
+@pytest.mark.parametrize("mode, ec", [("linear", False), ("smooth", False), ("linear", True), ("smooth", True)],
+                         ids=["linear", "smooth", "linear-ec", "smooth-ec"])
+def test_farfield_glsl_matches_model_on_probes(ctx, programs, distribution, mode, ec):
+    """D_FarField (per mode, with and without the energy factor at μ), the widened widths and the
+    mass scale of farfield.glsl against the float64 model.
 
     Bound: 1e-4 relative (the 2×2 inverse and Jacobi rotation of ~40 float32 operations on
     precisions up to 2e3, measured ≤ 2e-5) plus the model's own change when every input moves by
@@ -226,12 +228,12 @@ def test_farfield_glsl_matches_model_on_probes(ctx, programs, distribution, mode
     rows[1, :, :2], rows[1, :, 2:] = mu, sigma[:, :2]
     rows[2, :, 0], rows[2, :, 1:3], rows[2, :, 3] = sigma[:, 2], params, rotation
     defines = (DISTRIBUTION_DEFINES[distribution], "MATERIAL_SCRATCHED_ANISOTROPY", f"DEFORMATION_{mode.upper()}",
-               "USE_SCRATCH_FARFIELD")
+               "USE_SCRATCH_FARFIELD") + (("ENERGY_CONSERVING",) if ec else ())
     got = run_probes(ctx, programs, defines, rows)
     assert np.all(np.isfinite(got)), "non-finite far-field output"
 
     def model(h, mu, sigma, params):
-        return d_far_field(h, mu, sigma, distribution, params, rotation, mode)
+        return d_far_field(h, mu, sigma, distribution, params, rotation, mode, ec)
 
     want = model(h, mu, sigma, params)
     slack = 0.0
