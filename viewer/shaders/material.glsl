@@ -96,11 +96,24 @@ vec2 scratchDelta(vec2 uv0, vec2 uv1)
 #if defined(HAS_SCRATCH_MAP) && defined(USE_SCRATCH_FARFIELD)
 // Footprint blend of spec eq. (F10): 0 up to one texel per pixel (the per-texel Δ, exactly),
 // 1 from two texels per pixel on (the footprint's moments), linear in the level of detail between.
+// dx, dy are the footprint's axes in texels.
 float farFieldBlend(vec2 dx, vec2 dy)
 {
-    vec2 tx = dx * u_ScratchedAniso_scratchSize, ty = dy * u_ScratchedAniso_scratchSize;
-    float lod = 0.5 * log2(max(max(dot(tx, tx), dot(ty, ty)), 1e-30));   // GL 4.6 eq. (8.7), isotropic
+    float lod = 0.5 * log2(max(max(dot(dx, dx), dot(dy, dy)), 1e-30));   // GL 4.6 eq. (8.7), isotropic
     return clamp(lod, 0.0, 1.0);
+}
+
+// The footprint's axes scaled to the square of the same area (spec eq. (F10)): GL's isotropic
+// level takes the longer axis, which at grazing angles averages Δ over far more texels than the
+// pixel sees and over-widens the lobe; the far field reads its moments at the area's level.
+void equalAreaFootprint(inout vec2 dx, inout vec2 dy)
+{
+    vec2 tx = dx * u_ScratchedAniso_scratchSize, ty = dy * u_ScratchedAniso_scratchSize;
+    float longer2 = max(dot(tx, tx), dot(ty, ty));
+    float area = abs(tx.x * ty.y - tx.y * ty.x);
+    float shrink = longer2 > 0.0 ? sqrt(clamp(area / longer2, 0.0, 1.0)) : 1.0;
+    dx *= shrink;
+    dy *= shrink;
 }
 
 // The statistics of Δ in (T, B) over this fragment's footprint: returns μ, writes Σ; spec eq.
@@ -110,13 +123,14 @@ vec2 scratchStatistics(vec2 uv0, vec2 uv1, out vec3 sigma)
 {
     vec2 uv = slotUV(uv0, uv1, u_ScratchedAniso_scratchTexCoord, u_ScratchedAniso_scratchUVTransform);
     vec2 dx = dFdx(uv), dy = dFdy(uv);
+    equalAreaFootprint(dx, dy);
     vec2 mirror = u_ScratchedAniso_scratchMirror;
     vec2 rotation = u_ScratchedAniso_scratchRotation, signs = u_ScratchedAniso_scratchScaleSign;
     vec4 a = sampleSlotGrad(u_ScratchedAniso_scratchMomentsA, uv, mirror, dx, dy);
     vec4 b = sampleSlotGrad(u_ScratchedAniso_scratchMomentsB, uv, mirror, dx, dy);
     vec2 texelDelta = deltaFromNormal(decodeTexel(a.xyz), u_ScratchedAniso_scratchScale);
     texelDelta = clampDelta(rotateDelta(texelDelta, rotation, signs));
-    float blend = farFieldBlend(dx, dy);
+    float blend = farFieldBlend(dx * u_ScratchedAniso_scratchSize, dy * u_ScratchedAniso_scratchSize);
     vec2 first = vec2(a.w, b.x);
     sigma = blend * rotateCovariance(scratchCovariance(first, b.yzw), rotation, signs);
     vec2 mu = !any(isinf(first)) && !any(isnan(first)) ? rotateDelta(first, rotation, signs) : vec2(0.0);
