@@ -162,6 +162,31 @@ def sampling_tables(image: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return marginal.astype(np.float32), conditional.astype(np.float32), density.astype(np.float32)
 
 
+def guide_tables(cdf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Guide tables (Chen & Asau 1974, "index search") that bracket the CDF inversion of
+    sampleEnvironment: for each row of ``cdf`` (..., n) and each bin b of u ∈ [b/n, (b + 1)/n),
+    lo[b] is the first index k with cdf[k] > (b − ½)/n and hi[b] the first with cdf[k] > (b + 3/2)/n
+    (n − 1 where none), so the first k with cdf[k] > u, for any u whose float32 bin int(u n) is b
+    or a neighbour's by rounding (off by far less than ½ bin for n < 2²⁴), lies in [lo[b], hi[b]].
+    The shader's binary search then runs over that bracket instead of the whole row and finds
+    the same index: the samples, and the image, are unchanged. Measured on fig15's close-up
+    under studio.exr (56 × 56 px, 2 × 2 rays, MIS 512): the full-row searches took half the
+    frame's CPU time.
+
+    cdf : (..., n) float32, non-decreasing, last entry 1; returns lo, hi : (..., n) float32 of
+    whole indices (exact in float32 below 2²⁴).
+    """
+    cdf = np.asarray(cdf, np.float64)
+    n = cdf.shape[-1]
+    bins = np.arange(n, dtype=np.float64)
+    flat = cdf.reshape(-1, n)
+    lo = np.stack([np.searchsorted(row, (bins - 0.5) / n, side="right") for row in flat])
+    hi = np.stack([np.searchsorted(row, (bins + 1.5) / n, side="right") for row in flat])
+    shape = cdf.shape
+    return (np.minimum(lo, n - 1).reshape(shape).astype(np.float32),
+            np.minimum(hi, n - 1).reshape(shape).astype(np.float32))
+
+
 @dataclass
 class GpuEnvironment:
     """An environment uploaded for shading: the mipmapped map and the SH9 coefficients."""
@@ -198,10 +223,12 @@ class GpuEnvironment:
             import moderngl
 
             marginal, conditional, density = sampling_tables(self.image)
+            # The CDFs travel with their guide tables as (cdf, lo, hi) texels (environment.glsl).
+            cdfs = [np.stack((cdf, *guide_tables(cdf)), axis=-1) for cdf in (marginal[None, :], conditional)]
             made = []
-            for data in (marginal[None, :], conditional, density):
-                t = self.texture.ctx.texture((data.shape[1], data.shape[0]), 1, np.ascontiguousarray(data).tobytes(),
-                                             dtype="f4")
+            for data in (*cdfs, density[..., None]):
+                t = self.texture.ctx.texture((data.shape[1], data.shape[0]), data.shape[2],
+                                             np.ascontiguousarray(data).tobytes(), dtype="f4")
                 t.filter = (moderngl.NEAREST, moderngl.NEAREST)
                 made.append(t)
             self.tables = tuple(made)

@@ -65,8 +65,8 @@ def register(subparsers) -> None:
     from .renderer import DEFAULT_ENV_SAMPLES
 
     parser.add_argument("--samples", type=int, default=DEFAULT_ENV_SAMPLES, metavar="N",
-                        help="environment samples per pixel (filtered importance sampling; "
-                             f"default {DEFAULT_ENV_SAMPLES})")
+                        help="environment samples per shading point (multiple importance sampling of "
+                             f"lobe and map; default {DEFAULT_ENV_SAMPLES})")
     parser.add_argument("--technique", choices=TECHNIQUES, default="mdf",
                         help="mdf (the spec, default), normal-map (naive baseline) or none")
     parser.add_argument("--deformation", choices=DEFORMATIONS, default=None,

@@ -48,16 +48,20 @@ vec3 irradianceSH(vec3 n)
 
 #if defined(USE_IBL_MIS)
 // Importance sampling of the map (environment.py, sampling_tables): row j from the marginal CDF,
-// column i from row j's conditional CDF, then φ and cos θ uniform inside the texel, so the density
-// per solid angle is the texel's entry of u_Environment_density.
-uniform sampler2D u_Environment_marginal;     // (H × 1) R32F, CDF over rows
-uniform sampler2D u_Environment_conditional;  // (W × H) R32F, CDF over each row's columns
+// column i from row j's conditional CDF, then φ and cos θ uniform inside it, so the density
+// per solid angle is the texel's entry of u_Environment_density. Each CDF texel k carries
+// (cdf[k], lo[k], hi[k]): the guide tables (environment.py, guide_tables) that bracket the
+// inversion of a u in bin k.
+uniform sampler2D u_Environment_marginal;     // (H × 1) RGB32F, CDF over rows + guide
+uniform sampler2D u_Environment_conditional;  // (W × H) RGB32F, CDF over each row's columns + guide
 uniform sampler2D u_Environment_density;      // (W × H) R32F, density per solid angle
 
-// The first index k in [0, n) of row `row` of `cdf` with cdf[k] > u (binary search).
+// The first index k in [0, n) of row `row` of `cdf` with cdf[k] > u: a binary search over the
+// bracket [lo, hi] that the guide of u's bin gives (the same k as a search of the whole row).
 int searchCDF(sampler2D cdf, int row, int n, float u)
 {
-    int lo = 0, hi = n - 1;
+    vec3 guide = texelFetch(cdf, ivec2(clamp(int(u * float(n)), 0, n - 1), row), 0).rgb;
+    int lo = int(guide.g), hi = int(guide.b);
     while (lo < hi) {
         int mid = (lo + hi) / 2;
         if (texelFetch(cdf, ivec2(mid, row), 0).r > u) hi = mid; else lo = mid + 1;
