@@ -31,6 +31,26 @@ def test_pareto_front_keeps_exactly_the_undominated_points():
         assert (i in front) == (not dominated), i
 
 
+def test_noise_corrected_error_removes_the_reference_noise_and_knows_its_floor():
+    """A candidate 2 % off an image μ, judged against R = (A + B)/2 of two seeds with 10 % noise
+    each: the plain RMSE against R is dominated by R's noise (about 7 %), the corrected one
+    recovers 2 % within its floor; a candidate equal to μ is reported as below the floor, not as
+    an error; with one seed (A = B, a punctual reference) nothing is removed and all resolves."""
+    rng = np.random.default_rng(7)
+    mu = rng.uniform(0.5, 2.0, (96, 96, 3))
+    mask = np.ones(mu.shape[:2], bool)
+    a, b = (mu * (1.0 + 0.1 * rng.standard_normal(mu.shape)) for _ in range(2))
+    r = 0.5 * (a + b)
+    off = measure.noise_corrected(a, b, 1.02 * mu, mask)
+    plain = math.sqrt(((1.02 * mu - r) ** 2).sum() / (r ** 2).sum())
+    assert plain > 0.06
+    assert off["resolved"] and abs(off["rel_rmse"] - 0.02) < 0.005, off
+    exact = measure.noise_corrected(a, b, mu, mask)
+    assert not exact["resolved"] and exact["rel_rmse"] < exact["rel_rmse_floor"] < 0.02, exact
+    single = measure.noise_corrected(a, a, 1.02 * a, mask)
+    assert single["resolved"] and single["rel_rmse_floor"] == 0.0 and abs(single["rel_rmse"] - 0.02) < 1e-9
+
+
 def test_tradeoff_quick_writes_report_with_finite_numbers_and_a_front(tmp_path):
     """The quick run on one punctual and one environment scene: every setting has a finite frame
     time and finite errors, the front is non-empty and undominated, the default is marked, the
@@ -44,8 +64,10 @@ def test_tradeoff_quick_writes_report_with_finite_numbers_and_a_front(tmp_path):
         rows = scene["rows"]
         assert len(rows) >= 5 and sum(r["default"] for r in rows) == 1, scene["name"]
         for r in rows:
-            for key in ("time_ms", "time_p25", "time_p75", "flip", "rel_l1", "energy"):
+            for key in ("time_ms", "time_p25", "time_p75", "flip", "rel_l1", "energy", "rel_rmse", "flip_floor"):
                 assert math.isfinite(r[key]), (scene["name"], r["label"], key)
+            # A FLIP within 4 × the reference's own noise is flagged, never passed off as an error.
+            assert r["flip_resolved"] == (r["flip"] >= r["flip_floor"]), (scene["name"], r["label"])
             assert r["time_ms"] > 0.0 and 0.0 <= r["flip"] <= 1.0
         keys = {r["key"]: r for r in rows}
         assert scene["front"] and set(scene["front"]) <= set(keys)
@@ -58,6 +80,9 @@ def test_tradeoff_quick_writes_report_with_finite_numbers_and_a_front(tmp_path):
     assert {"distribution", "shading", "unwarp", "energy"} <= axes["plate-punctual"]
     page = (tmp_path / "report.html").read_text()
     assert "tradeoff.png" in page and "scene-extreme-studio.png" in page
+    env = payload["scenes"][1]
+    assert set(env["below_floor"]["flip"]) == {r["key"] for r in env["rows"] if not r["flip_resolved"]}
+    assert ("(floor)" in page) == bool(env["below_floor"]["flip"] or env["below_floor"]["rel_rmse"])
     for name in ("tradeoff.png", "tradeoff.svg", "scene-plate-punctual.png", "scene-extreme-studio.svg"):
         assert (tmp_path / name).stat().st_size > 1000, name
 

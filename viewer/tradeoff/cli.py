@@ -90,25 +90,33 @@ def run(args: argparse.Namespace) -> int:
                "defaults": default_setting_fields(), "scenes": [asdict(r) for r in results], **extra}
     path = tradeoff_report.write(args.out, payload)
     print(f"report: {path}")
-    bad = [r.name for r in results if not r.noise_ok]
+    bad = [f"{r.name} ({len(r.below_floor.get('flip', []))})" for r in results if not r.noise_ok]
     if bad:
-        print(f"WARNING: reference noise is not under {NOISE_RATIO:g} x the smallest error for: {', '.join(bad)}")
+        print(f"note: settings whose FLIP lies within {1 / NOISE_RATIO:g} x the reference's own noise are reported "
+              f"as below the floor, not as numbers: {', '.join(bad)}")
     return 0
 
 
 def print_scene(result: SceneResult) -> None:
     n = result.reference_noise
-    check = "ok" if result.noise_ok else "NOT under a quarter of the smallest error"
-    smallest = n.get("smallest_error")
-    extra = (f" (smallest errors: FLIP {smallest['flip']:.4f}, rel L1 {smallest['rel_l1']:.4f})" if smallest else "")
+    unresolved = result.below_floor.get("flip", [])
+    check = "every setting's FLIP is above it" if not unresolved else \
+        f"{len(unresolved)} setting(s) within the noise floor (FLIP shown as '<floor')"
     print(f"  reference noise (2 seeds, {result.reference_spp} spp): FLIP {n['flip']:.5f}, rel L1 {n['rel_l1']:.5f}, "
-          f"energy {n['energy']:+.5f}: {check}{extra}")
-    print(f"  {'setting':<24}{'ms median':>10}{'p25–p75':>16}{'FLIP':>9}{'rel L1':>9}{'energy':>9}  ")
+          f"energy {n['energy']:+.5f}: {check}")
+    print(f"  {'setting':<24}{'ms median':>10}{'p25–p75':>16}{'FLIP':>16}{'rel RMSE*':>16}{'energy':>9}  ")
     for row in sorted(result.rows, key=lambda r: r["time_ms"]):
         marks = ("*" if row["key"] in result.front else " ") + ("D" if row["default"] else " ")
         print(f"  {row['label']:<24}{row['time_ms']:>10.1f}{row['time_p25']:>8.1f}–{row['time_p75']:<7.1f}"
-              f"{row['flip']:>9.4f}{row['rel_l1']:>9.4f}{row['energy']:>+9.4f}  {marks}")
-    print("  (* Pareto front of frame time vs mean FLIP, D the viewer's default)")
+              f"{_floored(row, 'flip', 'flip_resolved', 'flip_floor'):>16}"
+              f"{_floored(row, 'rel_rmse', 'resolved', 'rel_rmse_floor'):>16}{row['energy']:>+9.4f}  {marks}")
+    print("  (* Pareto front of frame time vs mean FLIP, D the viewer's default; rel RMSE* over the lobe with "
+          "the reference's noise removed; '<x' = below the noise floor x, where the reference's noise is not "
+          f"under {NOISE_RATIO:g} of the error)")
+
+
+def _floored(row: dict, metric: str, flag: str, floor: str) -> str:
+    return f"{row[metric]:.4f}" if row.get(flag, True) else f"<{row.get(floor, float('nan')):.4f}"
 
 
 def main(argv=None) -> int:

@@ -82,6 +82,35 @@ def errors(reference: np.ndarray, candidate: np.ndarray, mask: np.ndarray) -> di
     return {"flip": mean_flip, "rel_l1": float(np.abs(c - r).sum() / total), "energy": float((c.sum() - total) / total)}
 
 
+def noise_corrected(a: np.ndarray, b: np.ndarray, candidate: np.ndarray, mask: np.ndarray) -> dict:
+    """The candidate's relative RMS error over ``mask`` with the reference's own noise removed.
+
+    With the reference R = (A + B)/2 of two independent seeds and μ its expectation,
+    E[(C − R)²] = (C − μ)² + Var R per pixel and channel, and E[((A − B)/2)²] = Var R, so
+    S = Σ (C − R)² − Σ ((A − B)/2)² estimates Σ (C − μ)² without bias (C is the viewer's image,
+    independent of the reference's seeds). Its standard error σ_S comes from the spread of the
+    per-pixel terms (pixels independent). Returned:
+
+    - ``rel_rmse``: √(max(S, 0) / Σ R²), the candidate's error against the reference's expectation;
+    - ``rel_rmse_floor``: √(4 σ_S / Σ R²), the smallest error that the reference resolves with its
+      noise under a quarter of it (S ≥ 4 σ_S, in squared units);
+    - ``resolved``: S ≥ 4 σ_S; where False, the error is reported only as "below the floor".
+    """
+    r = 0.5 * (a[..., :3] + b[..., :3])[mask].astype(np.float64)
+    c = candidate[..., :3][mask].astype(np.float64)
+    half = 0.5 * (a[..., :3] - b[..., :3])[mask].astype(np.float64)
+    terms = ((c - r) ** 2 - half ** 2).sum(axis=-1)          # one per pixel
+    scale = float((r ** 2).sum())
+    if terms.size < 2 or not scale > 0.0:
+        return {"rel_rmse": float("nan"), "rel_rmse_floor": float("nan"), "resolved": False}
+    total = float(terms.sum())
+    if not np.any(half):   # a deterministic reference (punctual scene: one seed): nothing to remove
+        return {"rel_rmse": math.sqrt(max(total, 0.0) / scale), "rel_rmse_floor": 0.0, "resolved": True}
+    sigma = float(np.sqrt(terms.size * terms.var(ddof=1)))
+    return {"rel_rmse": math.sqrt(max(total, 0.0) / scale), "rel_rmse_floor": math.sqrt(4.0 * sigma / scale),
+            "resolved": bool(total >= 4.0 * sigma)}
+
+
 def pareto_front(points: list[tuple[float, float]]) -> list[int]:
     """Indices of the points no other point beats in both time and error (lower is better),
     in order of increasing time."""
@@ -110,6 +139,7 @@ class SceneResult:
     rows: list = field(default_factory=list)   # dicts: key, axis, label, default, times, errors
     front: list = field(default_factory=list)  # keys on the Pareto front (frame time, mean FLIP)
     noise_ok: bool = True
+    below_floor: dict = field(default_factory=dict)  # metric → keys of rows within the noise floor
 
 
 def _percentile(values, q):
@@ -134,6 +164,7 @@ def measure_scene(spec: TradeoffScene, quick: bool, rounds: int, cache: Path, wo
 
     # One scene (and reference) per distribution variant.
     variants: dict[str | None, tuple] = {}
+    noise_flip: dict[str | None, float] = {}
     for distribution in sorted({s.distribution for s in settings}, key=lambda d: d or ""):
         prepared = base_prepared if distribution is None else prepare(case, quick, distribution)
         label = distribution or "normative"
@@ -144,11 +175,13 @@ def measure_scene(spec: TradeoffScene, quick: bool, rounds: int, cache: Path, wo
         reference = 0.5 * (a + b)
         renderer = Renderer(ctx, prepared.scene)
         view = choose_view(prepared.scene, width / height, prepared.camera)
-        variants[distribution] = (renderer, view, reference, a, coverage, seconds)
+        variants[distribution] = (renderer, view, reference, a, coverage, seconds, b)
+        noise_flip[distribution] = (errors(reference, a, lobe_mask(reference, coverage))["flip"]
+                                    if prepared.environment else 0.0)
 
     # Reference noise: seed A against the two seeds' mean, whose difference (A − B)/2 has the
     # spread of the mean's own error.
-    _, _, reference, a, coverage, ref_seconds = variants[None]
+    _, _, reference, a, coverage, ref_seconds, _ = variants[None]
     mask = lobe_mask(reference, coverage)
     noise = errors(reference, a, mask) if base_prepared.environment else {"flip": 0.0, "rel_l1": 0.0, "energy": 0.0}
     result = SceneResult(spec.name, spec.case, spec.description, (width, height), base_prepared.supersample,
@@ -156,11 +189,17 @@ def measure_scene(spec: TradeoffScene, quick: bool, rounds: int, cache: Path, wo
 
     # Images (untimed) and errors.
     for setting in settings:
-        renderer, view, ref, _, cov, _ = variants[setting.distribution]
+        renderer, view, ref, _, cov, _, _ = variants[setting.distribution]
         image = renderer.render(view, setting.settings(base))[..., :3].astype(np.float64)
         if not np.all(np.isfinite(image)):
             raise RuntimeError(f"{spec.name} {setting.key}: the viewer produced NaN or Inf")
-        e = errors(ref, image, lobe_mask(ref, cov))
+        variant_mask = lobe_mask(ref, cov)
+        e = errors(ref, image, variant_mask)
+        # FLIP cannot be corrected for the reference's noise: below 1/NOISE_RATIO × the noise's own
+        # FLIP it is reported as "within the noise floor", not as a number (report, cli).
+        flip_floor = noise_flip[setting.distribution] / NOISE_RATIO
+        e.update(noise_corrected(variants[setting.distribution][3], variants[setting.distribution][6], image,
+                                 variant_mask), flip_resolved=bool(e["flip"] >= flip_floor), flip_floor=flip_floor)
         result.rows.append({"key": setting.key, "axis": setting.axis, "label": setting.label,
                             "default": is_default(setting), "old_default": is_old_default(setting),
                             "render": dict(setting.render),
@@ -187,9 +226,13 @@ def measure_scene(spec: TradeoffScene, quick: bool, rounds: int, cache: Path, wo
     same = [r for r in result.rows if r["distribution"] is None]
     result.front = [same[i]["key"] for i in pareto_front([(r["time_ms"], r["flip"]) for r in same])]
     if base_prepared.environment:
+        # Only resolved errors are reported as numbers (report, cli): the check holds for those
+        # by construction; noise_ok says whether every setting's FLIP was resolved.
         smallest = {m: min(abs(r[m]) for r in result.rows) for m in ("flip", "rel_l1")}
-        result.noise_ok = all(abs(noise[m]) < NOISE_RATIO * smallest[m] for m in smallest)
+        result.noise_ok = all(r["flip_resolved"] for r in result.rows)
         noise["smallest_error"] = smallest
+        result.below_floor = {"flip": [r["key"] for r in result.rows if not r["flip_resolved"]],
+                              "rel_rmse": [r["key"] for r in result.rows if not r["resolved"]]}
     return result
 
 

@@ -15,10 +15,20 @@ import html
 import json
 from pathlib import Path
 
-#: Colour per setting axis (matplotlib's tab10, in a fixed order so plots match across runs).
-AXIS_COLORS = {"samples": "tab:blue", "filter": "tab:orange", "lod-bias": "tab:green", "technique": "tab:red",
-               "unwarp": "tab:purple", "energy": "tab:brown", "distribution": "tab:pink", "shading": "tab:gray",
-               "mis": "tab:olive", "filtered": "tab:blue", "unfiltered": "tab:orange", "model base": "tab:cyan"}
+#: Colour and marker per setting axis (matplotlib's tab10 and a few named colours, fixed so that
+#: plots match across runs): no two axes share both, so every series reads apart in the legend.
+AXIS_STYLES = {"samples": ("black", "D"), "filtered": ("tab:blue", "o"), "unfiltered": ("tab:orange", "s"),
+               "lod-bias": ("tab:green", "v"), "mis": ("tab:olive", "^"), "mis power": ("tab:cyan", ">"),
+               "model base": ("goldenrod", "d"), "technique": ("tab:red", "X"), "unwarp": ("tab:purple", "p"),
+               "energy": ("tab:brown", "h"), "distribution": ("tab:pink", "*"), "shading": ("tab:gray", "<"),
+               "filter": ("darkslateblue", "8")}
+#: The style of an axis the table above does not know.
+OTHER_STYLE = ("black", "x")
+
+#: Metric → (row key saying whether the value is above the reference's noise floor, row key of
+#: that floor). Unresolved points are drawn hollow at their measured value, which is then an
+#: upper bound set by the reference's own noise rather than the viewer's error.
+RESOLVED = {"flip": ("flip_resolved", "flip_floor"), "rel_rmse": ("resolved", "rel_rmse_floor")}
 
 
 def _pyplot():
@@ -34,34 +44,66 @@ def _pyplot():
     return plt
 
 
+def resolved(row: dict, metric: str) -> bool:
+    """Whether ``row``'s ``metric`` lies above the reference's noise floor (always, for metrics
+    without one or rows measured before the floor was recorded)."""
+    key = RESOLVED.get(metric, (None,))[0]
+    return bool(row.get(key, True)) if key else True
+
+
+def _plotted(row: dict, metric: str) -> float:
+    """Where a row's point goes: its value, or for a noise-corrected error within the floor (whose
+    estimate may be 0) the floor itself, an upper bound; a FLIP within the floor stays at its
+    measured value, which the reference's noise has raised."""
+    value = abs(row[metric])
+    if metric == "rel_rmse" and not resolved(row, metric):
+        value = row.get(RESOLVED[metric][1], value)
+    return max(value, 1e-6)
+
+
 def _scatter(ax, scene: dict, labels: bool, metric: str = "flip") -> None:
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
     rows = scene["rows"]
     for axis in dict.fromkeys(r["axis"] for r in rows):
+        colour, marker = AXIS_STYLES.get(axis, OTHER_STYLE)
         pts = [r for r in rows if r["axis"] == axis]
-        ax.scatter([r["time_ms"] for r in pts], [max(abs(r[metric]), 1e-6) for r in pts], s=22,
-                   color=AXIS_COLORS.get(axis, "black"), label=axis, zorder=3)
+        # A filled proxy carries the legend entry, whether or not the axis has resolved points.
+        ax.scatter([], [], s=24, marker=marker, color=colour, label=axis)
+        ax.scatter([r["time_ms"] for r in pts], [_plotted(r, metric) for r in pts], s=24, marker=marker,
+                   facecolors=[colour if resolved(r, metric) else "none" for r in pts], edgecolors=colour,
+                   zorder=3)
         for r in pts:
-            ax.plot([r["time_p25"], r["time_p75"]], [max(abs(r[metric]), 1e-6)] * 2,
-                    color=AXIS_COLORS.get(axis, "black"), lw=0.8, alpha=0.6, zorder=2)
+            ax.plot([r["time_p25"], r["time_p75"]], [_plotted(r, metric)] * 2,
+                    color=colour, lw=0.8, alpha=0.6, zorder=2)
     front = [r for key in scene["front"] for r in rows if r["key"] == key] if metric == "flip" else []
     if front:
         ax.step([r["time_ms"] for r in front], [max(r["flip"], 1e-6) for r in front], where="post",
                 color="black", lw=1.0, ls="--", label="Pareto front", zorder=1)
     for r in rows:
         if r["default"]:
-            ax.scatter([r["time_ms"]], [max(abs(r[metric]), 1e-6)], s=140, facecolors="none",
+            ax.scatter([r["time_ms"]], [_plotted(r, metric)], s=140, facecolors="none",
                        edgecolors="black", lw=1.5, zorder=4, label="default")
         if r.get("old_default"):
-            ax.scatter([r["time_ms"]], [max(abs(r[metric]), 1e-6)], s=140, marker="s", facecolors="none",
+            ax.scatter([r["time_ms"]], [_plotted(r, metric)], s=140, marker="s", facecolors="none",
                        edgecolors="dimgray", lw=1.2, zorder=4, label="old default")
         if labels:
-            ax.annotate(r["label"], (r["time_ms"], max(abs(r[metric]), 1e-6)), fontsize=6,
+            ax.annotate(r["label"], (r["time_ms"], _plotted(r, metric)), fontsize=6,
                         xytext=(3, 2), textcoords="offset points")
-    noise = abs(scene["reference_noise"].get(metric, 0.0))
-    if noise > 0.0:
-        ax.axhline(noise, color="gray", lw=0.8, ls=":", label="reference noise")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    floors = [r.get(RESOLVED[metric][1], 0.0) for r in rows if r.get("distribution") is None] \
+        if metric in RESOLVED else []
+    floor = max(floors, default=0.0)
+    if floor > 0.0:
+        ax.axhline(floor, color="gray", lw=0.8, ls=":", label="noise floor (hollow: within it)")
+        bottom, top = ax.get_ylim()
+        ax.axhspan(min(bottom, 0.5 * floor), floor, color="gray", alpha=0.12, lw=0, zorder=0)
+        ax.set_ylim(min(bottom, 0.5 * floor), max(top, 1.5 * floor))
+    # Frame times as plain numbers at 1, 2, 5 × 10^k (log minor labels overlap on short ranges).
+    ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("frame time, ms (median; bar: 25–75 %)")
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
 
@@ -76,7 +118,8 @@ def plot_main(payload: dict, folder: Path) -> list[Path]:
         _scatter(ax, scene, labels=False)
         ax.set_title(f"{scene['name']} ({scene['size'][0]}×{scene['size'][1]}, {scene['supersample']}² ss)", fontsize=9)
         ax.set_ylabel("mean FLIP vs CPU reference")
-    for ax in axes.ravel()[len(scenes):]:
+    spare = axes.ravel()[len(scenes):]
+    for ax in spare:
         ax.axis("off")
     handles, names = [], []
     for ax in axes.ravel()[:len(scenes)]:
@@ -84,11 +127,17 @@ def plot_main(payload: dict, folder: Path) -> list[Path]:
             if n not in names:
                 handles.append(h)
                 names.append(n)
-    fig.legend(handles, names, loc="lower center", ncol=min(len(names), 6), fontsize=8, frameon=False)
     machine = payload["machine"]
     fig.suptitle(f"burnish viewer: error against frame time ({machine['gl_renderer']}, "
                  f"LP_NUM_THREADS={machine['lp_num_threads']})", fontsize=10)
-    fig.tight_layout(rect=(0, 0.08, 1, 0.96))
+    if len(spare):   # the legend fills the first empty panel
+        spare[0].legend(handles, names, loc="center", ncol=2, fontsize=8, frameon=False)
+        fig.tight_layout(rect=(0, 0, 1, 0.96))
+    else:
+        ncol = min(len(names), 6)
+        lines = -(-len(names) // ncol)
+        fig.legend(handles, names, loc="lower center", ncol=ncol, fontsize=8, frameon=False)
+        fig.tight_layout(rect=(0, 0.045 * lines + 0.02, 1, 0.96))
     paths = [folder / "tradeoff.png", folder / "tradeoff.svg"]
     fig.savefig(paths[0], dpi=80)
     fig.savefig(paths[1])
@@ -114,8 +163,9 @@ def _to_palette(path: Path) -> None:
 def plot_scene(scene: dict, folder: Path) -> list[Path]:
     plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
-    for ax, metric, name in zip(axes, ("flip", "rel_l1", "energy"),
-                                ("mean FLIP", "relative L1 over the lobe", "|energy error| over the lobe")):
+    for ax, metric, name in zip(axes, ("flip", "rel_rmse", "energy"),
+                                ("mean FLIP", "rel. RMSE over the lobe, noise-corrected",
+                                 "|energy error| over the lobe")):
         _scatter(ax, scene, labels=True, metric=metric)
         ax.set_ylabel(name)
     axes[0].legend(fontsize=7, loc="best")
@@ -132,15 +182,26 @@ def _fmt(x, spec=".4f"):
     return "—" if x is None else format(x, spec)
 
 
+def floored(row: dict, metric: str) -> str:
+    """The row's value of ``metric``, or "< floor" (its noise floor) where the reference's noise
+    is not under a quarter of it: such a number would measure the reference, not the viewer."""
+    if metric not in row:
+        return "—"
+    if resolved(row, metric):
+        return f"{row[metric]:.4f}"
+    return f"&lt; {row.get(RESOLVED[metric][1], float('nan')):.4f} (floor)"
+
+
 def _scene_table(scene: dict) -> str:
     out = ["<table><tr><th>setting</th><th>axis</th><th>frame ms (median)</th><th>25–75 %</th>"
-           "<th>mean FLIP</th><th>rel. L1</th><th>energy</th><th></th></tr>"]
+           "<th>mean FLIP</th><th>rel. RMSE (noise-corrected)</th><th>rel. L1</th><th>energy</th><th></th></tr>"]
     for r in sorted(scene["rows"], key=lambda r: r["time_ms"]):
         marks = " ".join(m for m, on in (("Pareto", r["key"] in scene["front"]), ("default", r["default"]),
                                          ("old default", r.get("old_default"))) if on)
         out.append(f"<tr><td>{html.escape(r['label'])}</td><td>{r['axis']}</td><td>{r['time_ms']:.1f}</td>"
-                   f"<td>{r['time_p25']:.1f}–{r['time_p75']:.1f}</td><td>{r['flip']:.4f}</td>"
-                   f"<td>{r['rel_l1']:.4f}</td><td>{r['energy']:+.4f}</td><td>{marks}</td></tr>")
+                   f"<td>{r['time_p25']:.1f}–{r['time_p75']:.1f}</td><td>{floored(r, 'flip')}</td>"
+                   f"<td>{floored(r, 'rel_rmse')}</td><td>{r['rel_l1']:.4f}</td><td>{r['energy']:+.4f}</td>"
+                   f"<td>{marks}</td></tr>")
     out.append("</table>")
     return "\n".join(out)
 
@@ -157,7 +218,10 @@ def axis_summary(scene: dict) -> list[str]:
         if not pts:
             continue
         parts = [f"{html.escape(r['label'])}: ×{r['time_ms'] / default['time_ms']:.2f} time, "
-                 f"FLIP {r['flip']:.4f} ({'better' if r['flip'] < default['flip'] else 'worse'})" for r in pts]
+                 + (f"FLIP {r['flip']:.4f} ({'better' if r['flip'] < default['flip'] else 'worse'})"
+                    if resolved(r, "flip") and resolved(default, "flip") else
+                    f"FLIP {floored(r, 'flip')} (not resolved against the default's {floored(default, 'flip')})")
+                 for r in pts]
         lines.append(f"<b>{axis}</b> — " + "; ".join(parts))
     return lines
 
@@ -179,12 +243,22 @@ def write(folder: Path, payload: dict) -> Path:
              f"timed rounds per setting after a warm-up round; frame time = wall clock around draw + glFinish. "
              f"Errors against the CPU reference renderer (float64); the reference is the mean of two seeds. "
              f"Run took {payload['seconds']:.0f} s{' (quick mode)' if payload['quick'] else ''}.</p>",
+             "<p><b>The reference's own noise.</b> The reference R = (A + B)/2 of two seeds A, B still carries "
+             "Monte Carlo noise (its size is that of (A − B)/2), and every error measured against it includes "
+             "that noise. Two ways keep it from being read as the viewer's error: (1) mean FLIP cannot be "
+             "corrected, so a setting whose FLIP is under 4 × the FLIP of seed A against R (the noise floor) "
+             "is drawn hollow, inside the grey band, and given in the tables only as “&lt; floor”; (2) the "
+             "relative RMSE over the lobe is corrected: Σ(C − R)² − Σ((A − B)/2)² estimates Σ(C − μ)² without "
+             "bias (μ the reference's expectation), and it is given as a number only where it exceeds 4 × its "
+             "own standard error, i.e. where the reference's noise is under a quarter of it.</p>",
              "<p><img src='tradeoff.png' alt='error against frame time per scene'></p>"]
     for scene in payload["scenes"]:
         plot_scene(scene, folder)
         n = scene["reference_noise"]
-        check = "under a quarter of the smallest error: ok" if scene["noise_ok"] else \
-            "<b>NOT under a quarter of the smallest error</b>"
+        unresolved = scene.get("below_floor", {}).get("flip", [])
+        check = ("under a quarter of every setting's FLIP" if not unresolved else
+                 f"<b>not under a quarter of the FLIP of {len(unresolved)} setting(s)</b>, whose FLIP is "
+                 f"given only as below the floor (hollow markers, grey band)")
         parts += [f"<h2>{html.escape(scene['name'])}</h2><p>{html.escape(scene['description'])}; case "
                   f"<code>{scene['case']}</code>, {scene['size'][0]}×{scene['size'][1]} px, "
                   f"{scene['supersample']}×{scene['supersample']} samples per pixel. Reference: "
