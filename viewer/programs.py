@@ -52,7 +52,7 @@ class ShadingOptions:
     use_ibl, use_punctual : environment light and KHR_lights_punctual lights present.
     ibl_sampling : "filtered" (importance sampling of the lobe with filtered lookups from the mip
         chain), "unfiltered" (the same with level-0 lookups: USE_IBL_UNFILTERED) or "mis" (lobe and
-        map importance sampling combined by the balance heuristic, level-0 lookups: USE_IBL_MIS).
+        map importance sampling combined by the power heuristic, level-0 lookups: USE_IBL_MIS).
     newton_steps : 0 (the normative smooth unwarp, spec eq. (28)) or N > 0 steps of the exact
         inverse (non-normative, spec eq. (33)): UNWARP_SMOOTH_NEWTON_STEPS=N.
     energy_conserving : None (each material's own flag) or an override.

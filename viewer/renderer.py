@@ -40,11 +40,15 @@ MAX_SUPERSAMPLE = 8
 ENVIRONMENT_UNIT = 0
 #: The default environment setting (RenderSettings.samples, .ibl_sampling, .lod_bias), chosen from
 #: the Pareto front of `burnish bench tradeoff` (README, "Speed against error"): multiple
-#: importance sampling of lobe and map with 512 samples; filtered importance sampling, with the
+#: importance sampling of lobe and map (power heuristic, 3/4 of the samples from the lobe) with
+#: 256 samples, whose error against the viewer's own 4096-sample image on the trade-off scenes
+#: (FLIP 0.004-0.012) is that of the former default (balance heuristic, half and half, 512
+#: samples: 0.003-0.008) to within the references' own noise (FLIP 0.006-0.015), at 0.35-0.47 of
+#: its CPU time per frame; filtered importance sampling, with the
 #: solid-angle mip chain, is unbiased only for lobes wider than the map's features (+20 % energy
 #: on e = (300, 3000) near the studio map's lights at 128 samples) and keeps the footprint of its
 #: sample (bias 0) when chosen.
-DEFAULT_ENV_SAMPLES = 512
+DEFAULT_ENV_SAMPLES = 256
 DEFAULT_IBL_SAMPLING = "mis"
 DEFAULT_LOD_BIAS = 0.0
 SHADINGS = ("pixel", "gouraud")
@@ -57,7 +61,7 @@ class RenderSettings:
     width, height : output size in pixels.
     technique : "mdf" (spec), "normal-map" (paper's naive baseline) or "none" (no scratches).
     deformation : None, or a mode overriding every extension material's ``deformation``.
-    samples : environment samples per shading point (under "mis": half of the lobe, half of the map).
+    samples : environment samples per shading point (under "mis": 3/4 of the lobe, 1/4 of the map).
     supersample : render at k× the size and box-filter down (anti-aliasing), 1 = off.
     use_environment : light with the environment (the renderer's or the scene's) if there is one.
     env_rotation : radians about +Y, None = the environment's own.
@@ -68,7 +72,7 @@ class RenderSettings:
         reference renderer uses; ``burnish conform run`` turns it on.
     ibl_sampling : "filtered" (lobe importance sampling, lookups from the mip level of each
         sample's footprint), "unfiltered" (the same from level 0) or "mis" (lobe and map importance
-        sampling, half the samples each, balance heuristic, level-0 lookups).
+        sampling, 3/4 : 1/4 of the samples, power heuristic, level-0 lookups).
     lod_bias : mip levels added to the filtered lookups' footprint level.
     newton_steps : 0 = the normative smooth unwarp; N = N Newton steps of the exact inverse
         (non-normative comparison variant).

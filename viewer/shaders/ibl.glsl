@@ -97,15 +97,34 @@ vec3 specularIBL(vec3 v, SurfaceParams s, mat3 tbn)
 }
 
 #if defined(USE_IBL_MIS)
-// Specular radiance toward v by multiple importance sampling (Veach 1997, balance heuristic):
-// N_l = N/2 samples of the lobe (sampleLobe) and N_e = N − N_l of the map (sampleEnvironment),
-// each weighted f L NoL / (N_l pdf_l + N_e pdf_e), level-0 lookups: unbiased against the bilinear
-// map wherever either density is positive (the lobe's covers the integrand), and the map's
-// samples find the small bright lights that a sharp lobe's own samples miss.
+// Share of the MIS samples drawn from the lobe (the rest from the map). Measured with
+// `bench tradeoff`'s scenes at half size (FLIP against the viewer's own 4096-sample image, CPU
+// time per frame; kettle / fig15 / extreme-exponent studio scenes at 256 samples): 3/4 gave
+// FLIP 0.0040 / 0.0119 / 0.0098 at 0.96 / 1.24 / 0.97 s, 1/2 gave 0.0053 / 0.0134 / 0.0110 at
+// 1.27 / 1.68 / 1.42 s (power heuristic both), 1/4 was worse than both: a map sample costs about
+// twice a lobe sample (two CDF inversions, the unwarp for its lobe density), and on these sharp
+// lobes the lobe's samples carry most of the integrand.
+const float MIS_LOBE_SHARE = 0.75;
+
+// 1/(a + b²/a) = a/(a² + b²): the power heuristic's weight (β = 2) of a strategy with
+// a = n_s pdf_s against the other's b, divided by a (Veach 1997 §9.2.4); written so that a tiny
+// a with a large b gives 0, not ∞/∞.
+float powerHeuristicOverPdf(float a, float b)
+{
+    return 1.0 / (a + b * (b / a));
+}
+
+// Specular radiance toward v by multiple importance sampling (Veach 1997, power heuristic):
+// N_l = MIS_LOBE_SHARE·N samples of the lobe (sampleLobe) and N_e = N − N_l of the map
+// (sampleEnvironment), each weighted f L NoL w_s/(N_s pdf_s), level-0 lookups: unbiased against
+// the bilinear map wherever either density is positive (the lobe's covers the integrand), and the
+// map's samples find the small bright lights that a sharp lobe's own samples miss. The power
+// heuristic (the CPU reference renderer's too) gave 10–30 % lower relative L1 than the balance
+// heuristic at the same samples on the trade-off scenes.
 vec3 specularIBLMIS(vec3 v, SurfaceParams s, mat3 tbn)
 {
     int n = u_Environment_sampleCount;
-    int nl = max(n / 2, 1);
+    int nl = max(int(float(n) * MIS_LOBE_SHARE), 1);
     int ne = max(n - nl, 1);
     vec3 sum = vec3(0.0);
     if (!(shadingCosine(v, s) > 0.0)) return sum;
@@ -122,8 +141,8 @@ vec3 specularIBLMIS(vec3 v, SurfaceParams s, mat3 tbn)
         if (!(NoL > 0.0)) continue;
         vec3 lWorld = tbn * l;
         float pdfL = hp.w / (4.0 * VoH);
-        float weight = float(nl) * pdfL + float(ne) * environmentDensity(lWorld);
-        sum += environmentRadiance(lWorld, 0.0) * BRDF_specular(l, v, hp.xyz, s) * (NoL / weight);
+        float weight = powerHeuristicOverPdf(float(nl) * pdfL, float(ne) * environmentDensity(lWorld));
+        sum += environmentRadiance(lWorld, 0.0) * BRDF_specular(l, v, hp.xyz, s) * (NoL * weight);
     }
     for (int i = 0; i < ne; ++i) {
         vec4 dp = sampleEnvironment(rotatedHammersley(i, ne, mapOffset));
@@ -137,8 +156,8 @@ vec3 specularIBLMIS(vec3 v, SurfaceParams s, mat3 tbn)
         vec3 h = sumLV * inversesqrt(len2);
         float VoH = dot(v, h);
         if (!(VoH > 0.0)) continue;
-        float weight = float(nl) * pdfLobe(h, s) / (4.0 * VoH) + float(ne) * dp.w;
-        sum += environmentRadiance(dp.xyz, 0.0) * BRDF_specular(l, v, h, s) * (NoL / weight);
+        float weight = powerHeuristicOverPdf(float(ne) * dp.w, float(nl) * pdfLobe(h, s) / (4.0 * VoH));
+        sum += environmentRadiance(dp.xyz, 0.0) * BRDF_specular(l, v, h, s) * (NoL * weight);
     }
     return sum;
 }

@@ -140,7 +140,7 @@ float pdfDistribution(vec2 p, float z2, SurfaceParams s)
 }
 
 // The density per solid angle with which sampleLobe draws a given h (tangent frame): what the
-// balance heuristic needs for the map's samples. The same Jacobians as sampleLobe, evaluated at
+// MIS weights need for the map's samples. The same Jacobians as sampleLobe, evaluated at
 // the point p = U(h) the sample would have come from.
 float pdfLobe(vec3 h, SurfaceParams s)
 {

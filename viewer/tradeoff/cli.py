@@ -104,11 +104,11 @@ def print_scene(result: SceneResult) -> None:
         f"{len(unresolved)} setting(s) within the noise floor (FLIP shown as '<floor')"
     print(f"  reference noise (2 seeds, {result.reference_spp} spp): FLIP {n['flip']:.5f}, rel L1 {n['rel_l1']:.5f}, "
           f"energy {n['energy']:+.5f}: {check}")
-    print(f"  {'setting':<24}{'ms median':>10}{'p25–p75':>16}{'FLIP':>16}{'rel RMSE*':>16}{'energy':>9}  ")
+    print(f"  {'setting':<24}{'ms median':>10}{'p25–p75':>16}{'CPU ms':>9}{'FLIP':>16}{'rel RMSE*':>16}{'energy':>9}  ")
     for row in sorted(result.rows, key=lambda r: r["time_ms"]):
         marks = ("*" if row["key"] in result.front else " ") + ("D" if row["default"] else " ")
         print(f"  {row['label']:<24}{row['time_ms']:>10.1f}{row['time_p25']:>8.1f}–{row['time_p75']:<7.1f}"
-              f"{_floored(row, 'flip', 'flip_resolved', 'flip_floor'):>16}"
+              f"{row.get('cpu_median_ms', float('nan')):>9.1f}{_floored(row, 'flip', 'flip_resolved', 'flip_floor'):>16}"
               f"{_floored(row, 'rel_rmse', 'resolved', 'rel_rmse_floor'):>16}{row['energy']:>+9.4f}  {marks}")
     print("  (* Pareto front of frame time vs mean FLIP, D the viewer's default; rel RMSE* over the lobe with "
           "the reference's noise removed; '<x' = below the noise floor x, where the reference's noise is not "

@@ -142,6 +142,16 @@ class SceneResult:
     below_floor: dict = field(default_factory=dict)  # metric → keys of rows within the noise floor
 
 
+def _process_cpu() -> float:
+    """CPU seconds of this process, all threads (llvmpipe's rasterizer threads included): on a
+    machine shared with other jobs the wall clock of a frame grows with the load, its CPU time
+    much less, so the report gives both."""
+    import resource
+
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
 def _percentile(values, q):
     return float(np.percentile(np.asarray(values, np.float64), q))
 
@@ -203,22 +213,24 @@ def measure_scene(spec: TradeoffScene, quick: bool, rounds: int, cache: Path, wo
         result.rows.append({"key": setting.key, "axis": setting.axis, "label": setting.label,
                             "default": is_default(setting), "old_default": is_old_default(setting),
                             "render": dict(setting.render),
-                            "distribution": setting.distribution, "times_ms": [], **e})
+                            "distribution": setting.distribution, "times_ms": [], "cpu_ms": [], **e})
         log(f"    {setting.label:<22} FLIP {e['flip']:.4f}  rel L1 {e['rel_l1']:.4f}  energy {e['energy']:+.4f}")
 
     # Interleaved timing: round 0 warms up (compiles and JITs every program).
     for round_ in range(rounds + 1):
         for row, setting in zip(result.rows, settings):
             renderer, view = variants[setting.distribution][:2]
-            start = time.perf_counter()
+            start, cpu_start = time.perf_counter(), _process_cpu()
             renderer.draw(view, setting.settings(base))
             ctx.finish()
             elapsed = 1e3 * (time.perf_counter() - start)
             if round_ > 0:
                 row["times_ms"].append(elapsed)
+                row["cpu_ms"].append(1e3 * (_process_cpu() - cpu_start))
     for row in result.rows:
         t = row["times_ms"]
-        row.update(time_ms=statistics.median(t), time_p25=_percentile(t, 25), time_p75=_percentile(t, 75))
+        row.update(time_ms=statistics.median(t), time_p25=_percentile(t, 25), time_p75=_percentile(t, 75),
+                   cpu_median_ms=statistics.median(row["cpu_ms"]))
     for renderer, *_ in variants.values():
         renderer.release()
 

@@ -193,13 +193,14 @@ def floored(row: dict, metric: str) -> str:
 
 
 def _scene_table(scene: dict) -> str:
-    out = ["<table><tr><th>setting</th><th>axis</th><th>frame ms (median)</th><th>25–75 %</th>"
+    out = ["<table><tr><th>setting</th><th>axis</th><th>frame ms (median)</th><th>25–75 %</th><th>CPU ms</th>"
            "<th>mean FLIP</th><th>rel. RMSE (noise-corrected)</th><th>rel. L1</th><th>energy</th><th></th></tr>"]
     for r in sorted(scene["rows"], key=lambda r: r["time_ms"]):
         marks = " ".join(m for m, on in (("Pareto", r["key"] in scene["front"]), ("default", r["default"]),
                                          ("old default", r.get("old_default"))) if on)
         out.append(f"<tr><td>{html.escape(r['label'])}</td><td>{r['axis']}</td><td>{r['time_ms']:.1f}</td>"
-                   f"<td>{r['time_p25']:.1f}–{r['time_p75']:.1f}</td><td>{floored(r, 'flip')}</td>"
+                   f"<td>{r['time_p25']:.1f}–{r['time_p75']:.1f}</td><td>{_fmt(r.get('cpu_median_ms'), '.1f')}</td>"
+                   f"<td>{floored(r, 'flip')}</td>"
                    f"<td>{floored(r, 'rel_rmse')}</td><td>{r['rel_l1']:.4f}</td><td>{r['energy']:+.4f}</td>"
                    f"<td>{marks}</td></tr>")
     out.append("</table>")
@@ -240,7 +241,9 @@ def write(folder: Path, payload: dict) -> Path:
              "<h1>Viewer speed against error</h1>",
              f"<p>Machine: {html.escape(machine['gl_renderer'])} ({html.escape(machine['gl_version'])}), "
              f"{machine['cpu_count']} CPUs, LP_NUM_THREADS={machine['lp_num_threads']}; {payload['rounds']} interleaved "
-             f"timed rounds per setting after a warm-up round; frame time = wall clock around draw + glFinish. "
+             f"timed rounds per setting after a warm-up round; frame time = wall clock around draw + glFinish "
+             f"(CPU ms: the process's CPU time over the same frame, all llvmpipe threads, less sensitive to "
+             f"other jobs on a shared machine). "
              f"Errors against the CPU reference renderer (float64); the reference is the mean of two seeds. "
              f"Run took {payload['seconds']:.0f} s{' (quick mode)' if payload['quick'] else ''}.</p>",
              "<p><b>The reference's own noise.</b> The reference R = (A + B)/2 of two seeds A, B still carries "
