@@ -169,9 +169,9 @@ def guide_tables(cdf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     (n − 1 where none), so the first k with cdf[k] > u, for any u whose float32 bin int(u n) is b
     or a neighbour's by rounding (off by far less than ½ bin for n < 2²⁴), lies in [lo[b], hi[b]].
     The shader's binary search then runs over that bracket instead of the whole row and finds
-    the same index: the samples, and the image, are unchanged. Measured on fig15's close-up
-    under studio.exr (56 × 56 px, 2 × 2 rays, MIS 512): the full-row searches took half the
-    frame's CPU time.
+    the same index: the samples, and the image, are unchanged (bit for bit on fig15's close-up
+    under studio.exr). Measured there (56 × 56 px, 2 × 2 rays, MIS 512, balance heuristic): the
+    frame's CPU time fell from 3.0–3.5 s to 2.7–2.9 s.
 
     cdf : (..., n) float32, non-decreasing, last entry 1; returns lo, hi : (..., n) float32 of
     whole indices (exact in float32 below 2²⁴).
