@@ -100,8 +100,8 @@ def _scatter(ax, scene: dict, labels: bool, metric: str = "flip") -> None:
         bottom, top = ax.get_ylim()
         ax.axhspan(min(bottom, 0.5 * floor), floor, color="gray", alpha=0.12, lw=0, zorder=0)
         ax.set_ylim(min(bottom, 0.5 * floor), max(top, 1.5 * floor))
-    # Frame times as plain numbers at 1, 2, 5 × 10^k (log minor labels overlap on short ranges).
-    ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    # Frame times as plain numbers at 1 and 3 × 10^k (log minor labels overlap on short ranges).
+    ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 3.0)))
     ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:g}"))
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("frame time, ms (median; bar: 25–75 %)")
