@@ -137,3 +137,43 @@ def test_map_sampling_density_covers_the_bilinear_footprint_of_a_bright_texel(co
     rest = np.ones(density.shape, bool)
     rest[rows, cols] = False
     assert np.allclose(density[rest] * 1e6, density[3, column], rtol=1e-5)
+
+
+def test_guide_tables_bracket_the_same_index_as_a_full_cdf_search():
+    """guide_tables on the sampling CDFs of a map with a 10⁶ × hot texel and black rows (long
+    flat runs and one huge step): for 20 000 float32 u (random, and exactly on and beside every
+    bin edge) the binary search over [lo, hi] of u's float32 bin, as environment.glsl runs it,
+    finds the first k with cdf[k] > u that a search of the whole row finds. A bracket that starts
+    one index late (where it can) misses some: the check can fail."""
+    from burnish.viewer.environment import guide_tables
+
+    image = np.full((16, 32, 3), 1e-3)
+    image[5, 7] = 1e3
+    image[9:12] = 0.0
+    marginal, conditional, _ = sampling_tables(image)
+    rng = np.random.default_rng(3)
+    for cdf in (marginal, conditional[5], conditional[0]):
+        lo, hi = guide_tables(cdf)
+        n = cdf.size
+        edges = (np.arange(n + 1) / n).astype(np.float32)
+        u = np.concatenate((rng.random(20000).astype(np.float32), edges[:-1],
+                            np.nextafter(edges[1:], np.float32(0)), np.nextafter(edges[:-1], np.float32(1))))
+        u = u[u < 1.0]
+        want = np.minimum(np.searchsorted(cdf, u, side="right"), n - 1)
+        bins = np.clip((u * np.float32(n)).astype(np.int64), 0, n - 1)
+
+        def search(lo_, hi_):
+            got = []
+            for x, a, b in zip(u, lo_[bins].astype(int), hi_[bins].astype(int)):
+                while a < b:
+                    mid = (a + b) // 2
+                    if cdf[mid] > x:
+                        b = mid
+                    else:
+                        a = mid + 1
+                got.append(a)
+            return np.array(got)
+
+        assert np.array_equal(search(lo, hi), want)
+        assert np.all(lo <= hi)
+        assert not np.array_equal(search(np.minimum(lo + 1, hi), hi), want)
