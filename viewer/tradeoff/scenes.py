@@ -12,7 +12,7 @@ import numpy as np
 SAMPLE_SWEEP = (4, 16, 64, 128, 256, 1024)
 #: Sample counts swept for unfiltered importance sampling (level-0 lookups).
 UNFILTERED_SWEEP = (64, 256, 1024)
-#: Sample counts swept for multiple importance sampling of lobe and map (half each).
+#: Sample counts swept for multiple importance sampling of lobe and map (3/4 lobe, power heuristic).
 MIS_SWEEP = (32, 128, 256, 512, 1024)
 #: The environment setting before issue 14 (filtered importance sampling, 128 samples, one level
 #: of LOD bias), drawn in the plots for comparison.
