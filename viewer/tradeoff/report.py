@@ -192,6 +192,12 @@ def floored(row: dict, metric: str) -> str:
     return f"&lt; {row.get(RESOLVED[metric][1], float('nan')):.4f} (floor)"
 
 
+def _l1(row: dict, scene: dict) -> str:
+    """The row's relative L1, or "< floor" under 4 × the reference's own (seed A against R)."""
+    floor = abs(scene["reference_noise"].get("rel_l1", 0.0)) * 4.0 if row.get("distribution") is None else 0.0
+    return f"{row['rel_l1']:.4f}" if row["rel_l1"] >= floor else f"&lt; {floor:.4f} (floor)"
+
+
 def _scene_table(scene: dict) -> str:
     out = ["<table><tr><th>setting</th><th>axis</th><th>frame ms (median)</th><th>25–75 %</th><th>CPU ms</th>"
            "<th>mean FLIP</th><th>rel. RMSE (noise-corrected)</th><th>rel. L1</th><th>energy</th><th></th></tr>"]
@@ -201,7 +207,7 @@ def _scene_table(scene: dict) -> str:
         out.append(f"<tr><td>{html.escape(r['label'])}</td><td>{r['axis']}</td><td>{r['time_ms']:.1f}</td>"
                    f"<td>{r['time_p25']:.1f}–{r['time_p75']:.1f}</td><td>{_fmt(r.get('cpu_median_ms'), '.1f')}</td>"
                    f"<td>{floored(r, 'flip')}</td>"
-                   f"<td>{floored(r, 'rel_rmse')}</td><td>{r['rel_l1']:.4f}</td><td>{r['energy']:+.4f}</td>"
+                   f"<td>{floored(r, 'rel_rmse')}</td><td>{_l1(r, scene)}</td><td>{r['energy']:+.4f}</td>"
                    f"<td>{marks}</td></tr>")
     out.append("</table>")
     return "\n".join(out)
@@ -253,7 +259,9 @@ def write(folder: Path, payload: dict) -> Path:
              "is drawn hollow, inside the grey band, and given in the tables only as “&lt; floor”; (2) the "
              "relative RMSE over the lobe is corrected: Σ(C − R)² − Σ((A − B)/2)² estimates Σ(C − μ)² without "
              "bias (μ the reference's expectation), and it is given as a number only where it exceeds 4 × its "
-             "own standard error, i.e. where the reference's noise is under a quarter of it.</p>",
+             "own standard error, i.e. where the reference's noise is under a quarter of it. The uncorrected "
+             "relative L1 is floored like FLIP (4 × seed A's against R). The energy errors are signed sums "
+             "over the lobe; the reference's own energy noise is printed per scene beside them.</p>",
              "<p><img src='tradeoff.png' alt='error against frame time per scene'></p>"]
     for scene in payload["scenes"]:
         plot_scene(scene, folder)
