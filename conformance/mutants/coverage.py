@@ -120,6 +120,16 @@ def _flip_khr_rotation(material):
         material.anisotropy.rotation = -material.anisotropy.rotation
 
 
+def _no_khr_texture(material):
+    if material.anisotropy is not None:
+        material.anisotropy.texture = None
+
+
+def _emissive_factor_white(material):
+    if material.emissive_texture is not None or any(material.emissive):
+        material.emissive = (1.0, 1.0, 1.0)
+
+
 def _srgb_encode(linear):
     """IEC 61966-2-1's encoding (the inverse of the decode every renderer applies to base colour)."""
     return np.where(linear <= 0.0031308, 12.92 * linear, 1.055 * np.power(linear, 1.0 / 2.4) - 0.055)
@@ -169,6 +179,13 @@ COVERAGE_MUTANTS = (
               _each_material(_no_khr_strength)),
     _coverage("flipped-khr-anisotropy-rotation", "KHR_materials_anisotropy rotation turned clockwise",
               _each_material(_flip_khr_rotation)),
+    _coverage("ignored-khr-anisotropy-texture", "KHR_materials_anisotropy's anisotropyTexture not sampled "
+              "(direction the tangent, strength the factor)", _each_material(_no_khr_texture)),
+    _coverage("ignored-occlusion-texture", "occlusionTexture not sampled (no ambient occlusion)",
+              _each_material(_set("occlusion_texture", None))),
+    _coverage("ignored-emissive-factor", "emissiveFactor taken as white wherever a material emits",
+              _each_material(_emissive_factor_white)),
+    _coverage("ignored-emissive-texture", "emissiveTexture not sampled", _each_material(_set("emissive_texture", None))),
     _coverage("wrap-always-repeat", "every sampler's wrap mode taken as REPEAT", _wrap_all(REPEAT)),
     _coverage("wrap-always-clamp", "every sampler's wrap mode taken as CLAMP_TO_EDGE", _wrap_all(CLAMP_TO_EDGE)),
     _coverage("directional-light-reversed", "directional lights shine along their node's +Z",

@@ -20,11 +20,13 @@ README = ROOT / "conformance" / "README.md"
 SCHEMA = ROOT / "schema" / "material.EXT_materials_scratched_anisotropy.schema.json"
 #: Schema properties no renderer reads (nothing to render, so nothing to cover).
 NOT_RENDERED = {"extensions", "extras"}
-#: The core inputs issue 12 item 8 lists (row names start with these).
+#: The core inputs issue 12 item 8 lists, and the texture inputs the renderers read besides (row names start with these).
 CORE_INPUTS = ("`baseColorFactor`", "`baseColorTexture`", "`metallicFactor` 0 (dielectric)",
                "`metallicFactor` 0.5 (partly metallic)", "Fresnel on a dielectric", "`roughnessFactor`", "`metallicRoughnessTexture`",
                "`normalTexture.scale`", "`TEXCOORD_1`", "`energyConserving`", "directional light", "point light",
-               "spot light", "wrap mode REPEAT", "wrap mode MIRRORED_REPEAT", "wrap mode CLAMP_TO_EDGE")
+               "spot light", "wrap mode REPEAT", "wrap mode MIRRORED_REPEAT", "wrap mode CLAMP_TO_EDGE",
+               "`KHR_materials_anisotropy` anisotropyTexture", "`occlusionTexture`", "`emissiveFactor`",
+               "`emissiveTexture`")
 
 
 def matrix_rows() -> list[tuple[str, str, str, str]]:
