@@ -197,14 +197,17 @@ def clamp_grazing_scale() -> float:
 
 
 def delta_clamp_grazing(gltf, assets: Assets) -> None:
-    """A plate whose constant Δ (|Δ| = 0.999 along +X, linear deformation, AS e = 200) is clamped,
+    """A plate whose constant Δ (|Δ| = 0.999 along +X, linear deformation, AS e = 1e5) is clamped,
     seen orthographically 84° from its normal from the +X side, lit by the environment.
 
     The deformed lobe peaks at h.xy = Δ: 81.9° from the normal once |Δ| is clamped to 0.99, 87.4°
-    unclamped. The view (84°) mirrored about the peak gives l at 79.8° (above the horizon: the
-    plate reflects the sky just above it) with the clamp and at 90.8° (below the horizon: black)
-    without. hard-delta-near-clamp's spheres show the same difference only in a one-pixel crescent
-    at their silhouettes, which the environment budget's edge allowance absorbs.
+    unclamped, and the linear warp squeezes a lobe this sharp against that peak. The view mirrored
+    about the peak leaves at 79.8° (the sky just above the horizon) with the clamp and at the
+    horizon or below without it. Measured with the viewer: without the clamp the plate's pixels
+    change by 24 % on average, and the case's interior fails at 63 % (with e = 200 the lobe's
+    inner half hardly moves and the change was 5 %, inside the budget). hard-delta-near-clamp's
+    spheres show the difference only in a one-pixel crescent at their silhouettes, which the
+    environment budget's edge allowance absorbs.
     """
     tex = assets.texture(CLAMP_GRAZING_TEXTURE)
     extension = (m.ashikhmin_shirley(CLAMP_GRAZING_EXPONENT, CLAMP_GRAZING_EXPONENT, deformation="linear")
@@ -250,9 +253,9 @@ SAMPLES = [
            texture_inputs, textures=("invalid-texels", ANISOTROPY_TEXTURE), size=(448, 96)),
     Sample("delta-clamp-grazing", "hard",
            "|Δ| = 0.999 (clamped to 0.99) on a plate seen 84° from its normal, toward Δ",
-           "One plate with a constant Δ along +X at |Δ| = 0.999, linear, AS e = 200, seen orthographically "
+           "One plate with a constant Δ along +X at |Δ| = 0.999, linear, AS e = 1e5, seen orthographically "
            "84° from its normal from +X: with the clamp the lobe mirrors the view to just above the horizon; "
-           "without it, below (black).",
+           "without it, to the horizon or below.",
            ("|Δ| clamp", "grazing view", "orthographic camera"), delta_clamp_grazing,
            textures=(CLAMP_GRAZING_TEXTURE,), size=(96, 48)),
 ]
