@@ -84,7 +84,7 @@ def _flip_environment_rows(scene):
 
 MUTANTS = (
     Mutant("naive-normal-map", "naive normal mapping (spec eq. (42)) instead of the MDF deformation",
-           punctual_proof="fig12-scratched-plate-punctual", environment_proof="mirrored-uv-outdoor-env-only",
+           punctual_proof="fig12-scratched-plate-punctual", environment_proof="delta-clamp-grazing-outdoor-env-only",
            technique="normal-map"),
     Mutant("linear-for-smooth", "the linear warp where deformation smooth is asked",
            punctual_proof="fig12-scratched-plate-punctual", environment_proof="hard-delta-near-clamp-outdoor-env-only",
@@ -100,7 +100,7 @@ MUTANTS = (
            punctual_proof="mirrored-uv-punctual", environment_proof="mirrored-uv-outdoor-env-only",
            patches=(("frame.glsl", "float w = tangent.w < 0.0 ? -1.0 : 1.0;", "float w = 1.0;"),)),
     Mutant("srgb-scratch-map", "the scratch map decoded as an sRGB texture (eq. (18) says linear)",
-           punctual_proof="fig12-scratched-plate-punctual", environment_proof="mirrored-uv-outdoor-env-only",
+           punctual_proof="fig12-scratched-plate-punctual", environment_proof="delta-clamp-grazing-outdoor-env-only",
            patches=(("material.glsl",
                      "decodeTexel(sampleSlot(u_ScratchedAniso_scratchTexture, uv, u_ScratchedAniso_scratchMirror).rgb)",
                      "decodeTexel(pow(sampleSlot(u_ScratchedAniso_scratchTexture, uv, u_ScratchedAniso_scratchMirror).rgb,"
@@ -133,7 +133,7 @@ ENVIRONMENT_MUTANTS = (
            patches=(("sampling.glsl", "float pdf = h.w * zw / (h.z * abs(jacobian));",
                      "float pdf = h.w * zw / h.z;"),)),
     Mutant("flipped-environment-rotation", "the environment turned the other way about +Y",
-           environment_proof="mirrored-uv-outdoor-env-only", punctual=False,
+           environment_proof="hard-delta-near-clamp-outdoor-env-only", punctual=False,
            patches=(("environment.glsl", "return vec3(cs.x * d.x - cs.y * d.z, d.y, cs.y * d.x + cs.x * d.z);",
                      "return vec3(cs.x * d.x + cs.y * d.z, d.y, -cs.y * d.x + cs.x * d.z);"),)),
     # One bug in both of the viewer's estimators: filtered importance sampling (a non-default option)
@@ -150,7 +150,7 @@ ENVIRONMENT_MUTANTS = (
                     ("ibl.glsl", "sum += environmentRadiance(dp.xyz, 0.0) * BRDF_specular(l, v, h, s)",
                      "sum += environmentRadiance(dp.xyz, 1.0) * BRDF_specular(l, v, h, s)"))),
     Mutant("flipped-environment-rows", "the environment map read upside down (row 0 as the nadir)",
-           environment_proof="mirrored-uv-outdoor-env-only", punctual=False,
+           environment_proof="hard-delta-near-clamp-outdoor-env-only", punctual=False,
            scene_hook=_flip_environment_rows),
 )
 

@@ -26,13 +26,14 @@ from pathlib import Path
 STORED = Path(__file__).with_name("table.json")
 
 
-def measure(environment_only: bool, progress=None, known: dict | None = None, save=None) -> dict:
+def measure(environment_only: bool, progress=None, known: dict | None = None, save=None, only=None) -> dict:
     """{"environmentOnly", "punctualCases", "environmentCases", "bugs": {name: {case: share or None}}}.
 
     A case's entry is its interior fail share when the bug fails it, None when the bug passes it;
     cases a bug cannot change (environment bugs on punctual cases) are left out of its row.
     known : a partial table of an interrupted run; its verdicts are kept, not rendered again.
     save : called with the table after every verdict (so an interrupted run can resume).
+    only : names of the bugs to measure (default: all), e.g. to split the work between processes.
     Each bug's named proof cases are judged first.
     """
     from burnish.conformance.runner.cases import load_cases
@@ -49,6 +50,8 @@ def measure(environment_only: bool, progress=None, known: dict | None = None, sa
              "environmentCases": [c.id for c in environment], "bugs": {}}
     known = (known or {}).get("bugs", {})
     for mutant in ALL_MUTANTS:
+        if only and mutant.name not in only:
+            continue
         render = candidate_function(mutant)
         row = table["bugs"][mutant.name] = {}
         judged = (punctual if mutant.punctual else []) + environment
@@ -103,6 +106,7 @@ def main(argv=None):
     parser.add_argument("--from", dest="source", type=Path, metavar="FILE",
                         help="print a stored table instead of measuring")
     parser.add_argument("--markdown", action="store_true", help="print the README's rows")
+    parser.add_argument("--only", nargs="+", metavar="BUG", help="measure only these bugs (merge the files after)")
     parser.add_argument("--resume", action="store_true",
                         help="keep the verdicts already in the --json file (an interrupted run) and measure the rest")
     args = parser.parse_args(argv)
@@ -114,7 +118,7 @@ def main(argv=None):
                 args.json.write_text(json.dumps(partial, indent=1) + "\n", encoding="utf-8")
 
         known = json.loads(args.json.read_text(encoding="utf-8")) if args.resume and args.json.is_file() else None
-        table = measure(args.environment_only, known=known, save=save,
+        table = measure(args.environment_only, known=known, save=save, only=args.only,
                         progress=lambda bug, case, share: print(f"{bug:30} {case:46} "
                                                                 f"{'passes' if share is None else f'fails {share:.2%}'}",
                                                                 file=sys.stderr, flush=True))
