@@ -133,7 +133,7 @@ ENVIRONMENT_MUTANTS = (
            patches=(("sampling.glsl", "float pdf = h.w * zw / (h.z * abs(jacobian));",
                      "float pdf = h.w * zw / h.z;"),)),
     Mutant("flipped-environment-rotation", "the environment turned the other way about +Y",
-           environment_proof="hard-delta-near-clamp-outdoor-env-only", punctual=False,
+           environment_proof="mirrored-uv-outdoor-env-only", punctual=False,
            patches=(("environment.glsl", "return vec3(cs.x * d.x - cs.y * d.z, d.y, cs.y * d.x + cs.x * d.z);",
                      "return vec3(cs.x * d.x + cs.y * d.z, d.y, -cs.y * d.x + cs.x * d.z);"),)),
     # One bug in both of the viewer's estimators: filtered importance sampling (a non-default option)
@@ -150,7 +150,7 @@ ENVIRONMENT_MUTANTS = (
                     ("ibl.glsl", "sum += environmentRadiance(dp.xyz, 0.0) * BRDF_specular(l, v, h, s)",
                      "sum += environmentRadiance(dp.xyz, 1.0) * BRDF_specular(l, v, h, s)"))),
     Mutant("flipped-environment-rows", "the environment map read upside down (row 0 as the nadir)",
-           environment_proof="hard-delta-near-clamp-outdoor-env-only", punctual=False,
+           environment_proof="mirrored-uv-outdoor-env-only", punctual=False,
            scene_hook=_flip_environment_rows),
 )
 
