@@ -10,9 +10,9 @@ from burnish.tools.samples.catalog import InvalidSample, Sample
 
 def all_samples() -> list[Sample]:
     """Every valid sample, in the order of the README: paper figures, feature matrices, input coverage, hard cases."""
-    from . import coverage, features, hard, paper
+    from . import coverage, features, hard, minification, paper
 
-    return [*paper.SAMPLES, *features.SAMPLES, *coverage.SAMPLES, *hard.SAMPLES]
+    return [*paper.SAMPLES, *features.SAMPLES, *coverage.SAMPLES, *hard.SAMPLES, *minification.SAMPLES]
 
 
 def all_invalid() -> list[InvalidSample]:
