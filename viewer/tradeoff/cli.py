@@ -20,6 +20,7 @@ examples:
   burnish bench tradeoff --quick --out out/tq     small images, few settings (a minute or two)
   burnish bench tradeoff --scenes kettle-studio,fig15-studio --rounds 9
   burnish bench tradeoff --threads 2 --no-anchor --no-fig11
+  burnish bench tradeoff --minification only --quick --out out/tm   the minification study alone
 """
 
 
@@ -42,6 +43,9 @@ def add(sub) -> None:
     parser.add_argument("--workers", type=int, default=2, metavar="N", help="reference renderer processes (default 2)")
     parser.add_argument("--no-fig11", action="store_true", help="skip the paper's Fig. 11 measurement")
     parser.add_argument("--no-anchor", action="store_true", help="skip the pyrender comparison")
+    parser.add_argument("--minification", choices=("off", "on", "only"), default="off",
+                        help="scratches at 1…32 texels per pixel against a supersampled reference (issue 15; "
+                             "viewer/tradeoff/minification.py): off (default), on, or only (nothing else)")
     parser.set_defaults(func=run)
 
 
@@ -52,6 +56,8 @@ def run(args: argparse.Namespace) -> int:
     os.environ["LP_NUM_THREADS"] = str(args.threads)
     names = [s.name for s in SCENES]
     chosen = names if args.scenes is None else [n.strip() for n in args.scenes.split(",") if n.strip()]
+    if args.minification == "only":
+        chosen, args.no_fig11, args.no_anchor = [], True, True
     unknown = [n for n in chosen if n not in names]
     if unknown:
         raise UsageError(f"--scenes: unknown scene(s) {', '.join(unknown)}; choose from {', '.join(names)}")
@@ -86,6 +92,14 @@ def run(args: argparse.Namespace) -> int:
         extra["anchor"] = pyrender_anchor.measure([s for s in SCENES if s.name in chosen], quick=args.quick,
                                                   frames=rounds)
         print(pyrender_anchor.format_table(extra["anchor"]))
+    if args.minification != "off":
+        from . import minification
+
+        images = {}
+        extra["minification"] = minification.measure(args.quick, args.out / "references", args.workers,
+                                                     progress=not args.quick, images=images)
+        minification.write(args.out, extra["minification"], images)
+        print(minification.format_table(extra["minification"]))
     payload = {"machine": machine, "rounds": rounds, "quick": args.quick, "seconds": time.perf_counter() - started,
                "defaults": default_setting_fields(), "scenes": [asdict(r) for r in results], **extra}
     path = tradeoff_report.write(args.out, payload)

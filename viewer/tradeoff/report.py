@@ -167,7 +167,8 @@ def write(folder: Path, payload: dict) -> Path:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "results.json").write_text(json.dumps(payload, indent=1, default=float))
-    plot_main(payload, folder)
+    if payload["scenes"]:   # none with --minification only
+        plot_main(payload, folder)
     machine = payload["machine"]
     parts = [f"<!doctype html><meta charset='utf-8'><title>burnish: speed against error</title>",
              "<style>body{font-family:sans-serif;max-width:1200px;margin:auto}table{border-collapse:collapse;"
@@ -201,6 +202,10 @@ def write(folder: Path, payload: dict) -> Path:
         from .pyrender_anchor import html_table as anchor_table
 
         parts.append(anchor_table(payload["anchor"]))
+    if "minification" in payload:
+        from .minification import html_table as minification_table
+
+        parts.append(minification_table(payload["minification"]))
     path = folder / "report.html"
     path.write_text("\n".join(parts))
     return path

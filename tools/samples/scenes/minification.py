@@ -12,6 +12,8 @@ its sub-pixel rays where they are needed (N × N rays per pixel grow with the le
 
 The plate is 8 m square with the scratch map repeated 8 × 8 times (4096 texels across, 512 a
 metre), so even camera 5 (32:1, 2048 texels across at 64 pixels) sees only the plate.
+The cameras look at a point slightly off the plate's centre (:data:`AIM`) so that no pixel
+grid lines up with the texel grid.
 """
 
 from __future__ import annotations
@@ -42,6 +44,11 @@ EXPONENTS = (1000.0, 200.0)
 #: highlight sits a third of the way to the upper right corner, not on the exact backscatter.
 LIGHT = (0.08, 0.12, 1.0)
 LIGHT_LUX = 3.0
+#: Every camera looks down −Z through this point of the plate (metres), not its centre: at the
+#: centre a pixel corner would meet a texel corner, and at exactly 2:1 the bilinear base-level
+#: lookup at the pixel centre *is* the 2 × 2 box of mip level 1 (the methods would tie by
+#: alignment, not by merit). 63.2 and 29.0 texels off the centre break that at every level.
+AIM = (0.1234, 0.0567)
 
 
 def texels_per_metre() -> float:
@@ -63,7 +70,7 @@ def ladder(gltf, assets: Assets) -> None:
     gltf.node(name="plate", mesh=mesh)
     for level in range(LEVELS):
         d = camera_distance(level)
-        camera(gltf, (0.0, 0.0, d), (0.0, 0.0, 0.0), yfov=YFOV, aspect=assets.aspect,
+        camera(gltf, (AIM[0], AIM[1], d), (AIM[0], AIM[1], 0.0), yfov=YFOV, aspect=assets.aspect,
                name=f"camera-{2 ** level}-to-1")
     directional(gltf, np.asarray(LIGHT), lux=LIGHT_LUX, name="key")
 
