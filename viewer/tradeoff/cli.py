@@ -56,7 +56,8 @@ def run(args: argparse.Namespace) -> int:
     os.environ["LP_NUM_THREADS"] = str(args.threads)
     names = [s.name for s in SCENES]
     chosen = names if args.scenes is None else [n.strip() for n in args.scenes.split(",") if n.strip()]
-    if args.minification == "only":
+    study = getattr(args, "minification", "off")   # callers building a Namespace may leave it out
+    if study == "only":
         chosen, args.no_fig11, args.no_anchor = [], True, True
     unknown = [n for n in chosen if n not in names]
     if unknown:
@@ -92,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
         extra["anchor"] = pyrender_anchor.measure([s for s in SCENES if s.name in chosen], quick=args.quick,
                                                   frames=rounds)
         print(pyrender_anchor.format_table(extra["anchor"]))
-    if args.minification != "off":
+    if study != "off":
         from . import minification
 
         images = {}

@@ -212,20 +212,21 @@ class LevelResult:
 
 
 def measure(quick: bool, cache: Path, workers: int = 2, progress: bool = True, log=print,
-            images: dict | None = None) -> dict:
+            images: dict | None = None, config: Config | None = None, scenes=None) -> dict:
     """Run the study; returns the JSON payload (and fills ``images`` with the level images).
 
     images : if a dict, ``images[scene][level][method or "truth"]`` gets each (H, W, 3) image.
+    config : sizes and counts (default FULL, or QUICK when ``quick``); scenes : a subset of SCENES (default all).
     """
     from ..camera import scene_view
     from ..renderer import Renderer, RenderSettings, headless_context
 
-    config = QUICK if quick else FULL
+    config = config or (QUICK if quick else FULL)
     ctx = headless_context()
     chosen = methods()
     rows: list[LevelResult] = []
     timing: dict = {}
-    for kind in SCENES:
+    for kind in SCENES if scenes is None else scenes:
         scene = load_scene(kind)
         env = scene.environment is not None
         spp = config.env_spp if env else 1
