@@ -84,7 +84,10 @@ class Case:
         import hashlib
 
         keys = ("asset", "camera", "size", "supersample", "environment", "lights", "technique", "reference")
-        text = json.dumps({k: self.data[k] for k in keys}, sort_keys=True)
+        parameters = {k: self.data[k] for k in keys}
+        if "footprint" in self.data:   # only cases at a distance have it: the other digests stay as they were
+            parameters["footprint"] = self.data["footprint"]["referenceSupersample"]
+        text = json.dumps(parameters, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()
 
 

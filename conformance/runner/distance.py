@@ -1,0 +1,46 @@
+"""Cases at a distance (issue 15; spec §6.6): the proposed feature level ``distance``.
+
+A case at a distance carries ``footprint`` (case.schema.json): its reference is the
+pixel-footprint average of the deformed lobe, rendered with ``footprint.referenceSupersample``²
+rays per pixel, and the candidate renders its own ``supersample``² samples (1) with its own
+filtering of the minified scratch map. Every pixel is judged through the mean of a box that
+tiles the image (``tolerance.regions``): a far field reproduces the footprint average in
+expectation, not the pixel pattern of the texels under each footprint.
+
+The cases live in ``conformance/cases/distance/``, outside the folder ``burnish conform`` reads,
+because no renderer claims the level yet: the reference viewer's far field (issue 15 item 2)
+does not meet the budget on them (conformance/tests/test_conform_distance.py records it with
+strict expected failures). Their references are stored with the others in conformance/references.
+When the viewer passes them they move up into conformance/cases/ and ``distance`` joins the
+manifest's levels.
+
+Regenerate their references (minutes of the CPU reference renderer each)::
+
+    python -m burnish.conformance.runner.distance
+"""
+
+from __future__ import annotations
+
+import sys
+
+from .cases import CASES_DIR, load_cases
+
+DISTANCE_DIR = CASES_DIR / "distance"
+
+
+def load_distance_cases(pattern: str | None = None):
+    """The cases at a distance (sorted by id)."""
+    return load_cases(pattern, folder=DISTANCE_DIR, twins=False)
+
+
+def main(argv=None) -> int:
+    from .references import regenerate_case
+
+    for case in load_distance_cases(*(argv if argv is not None else sys.argv[1:])[:1]):
+        meta = regenerate_case(case, workers=2, progress=True)
+        print(f"{case.id}: {meta['rays_per_pixel']} rays per pixel, {meta['wall_time_s']:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
