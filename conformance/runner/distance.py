@@ -1,4 +1,4 @@
-"""Cases at a distance (issue 15; spec §6.6): the proposed feature level ``distance``.
+"""Cases at a distance (issue 15; spec §6.7): the proposed feature level ``distance``.
 
 A case at a distance carries ``footprint`` (case.schema.json): its reference is the
 pixel-footprint average of the deformed lobe, rendered with ``footprint.referenceSupersample``²

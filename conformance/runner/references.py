@@ -64,7 +64,7 @@ def regenerate_case(case, folder=REFERENCES_DIR, workers=2, progress=True) -> di
 
     scene = case.scene()
     ref = case.data["reference"]
-    # A case at a distance (spec §6.6) is judged against the footprint average: more rays than the candidate's.
+    # A case at a distance (spec §6.7) is judged against the footprint average: more rays than the candidate's.
     supersample = case.data.get("footprint", {}).get("referenceSupersample", case.data["supersample"])
     result = render(scene, camera=scene.cameras[case.data["camera"]], size=case.size,
                     supersample=supersample, env_samples=ref["envSamples"], seed=ref["seed"],

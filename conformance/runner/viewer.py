@@ -57,7 +57,7 @@ def render_case(case, programs=None, scene_hook=None, technique=None, texture_fi
     settings = RenderSettings(width, height, technique=technique or case.data["technique"],
                               samples=case.data.get("viewer", {}).get("samples", DEFAULT_SAMPLES),
                               supersample=case.data["supersample"],
-                              # at a distance (spec §6.6) the viewer filters the minified scratch map its own way
+                              # at a distance (spec §6.7) the viewer filters the minified scratch map its own way
                               conformance_sampling=not trilinear and "footprint" not in case.data,
                               use_environment=scene.environment is not None)
     ctx = headless_context()

@@ -1,0 +1,98 @@
+"""The cases at a distance (issue 15 item 4; conformance/runner/distance.py): valid budgets whose
+boxes tile the image, stored footprint-average references made at their stated ray count, and
+discrimination: mipmapped Δ (what every engine does today) and the planted far field without
+its covariance fail every case. The reference viewer's far field does not pass them yet; the
+strict expected failure below turns into an error the day it does, so the level can be claimed
+(move the cases up into conformance/cases/). GL tests need EGL (CI installs Mesa)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from burnish.conformance.runner.compare import compare
+from burnish.conformance.runner.distance import load_distance_cases
+from burnish.conformance.runner.references import is_current, load_reference, reference_paths
+
+CASES = load_distance_cases()
+
+#: Measured when the far field of issue 15 item 2 (wip/h15-model b0b0464) was merged: boxes failing
+#: of 16 (the box means' relative error ranged −64 % … +158 % on the punctual case).
+FAR_FIELD_NOT_YET = {"minification-16to1-punctual": "13 of 16 boxes outside the budget",
+                     "minification-8to1-studio-env-only": "boxes outside the budget"}
+
+
+def _render(case, scratch_filter):
+    """The viewer's image of ``case`` with one scratch filter ("farfield", "mip", "base"), 1 sample a pixel."""
+    from burnish.viewer.camera import choose_view
+    from burnish.viewer.renderer import Renderer, RenderSettings, headless_context
+
+    scene = case.scene()
+    width, height = case.size
+    settings = RenderSettings(width, height, supersample=case.data["supersample"], scratch_filter=scratch_filter,
+                              samples=case.data.get("viewer", {}).get("samples", 256),
+                              use_environment=scene.environment is not None)
+    renderer = Renderer(headless_context(), scene)
+    try:
+        return renderer.render(choose_view(scene, width / height, case.data["camera"]), settings)[..., :3].copy()
+    finally:
+        renderer.release()
+
+
+def _judge(case, image):
+    ref = load_reference(case)
+    return compare(case.id, ref.radiance, image, ref.coverage, case.tolerance, ref.variance, with_flip=False)
+
+
+def test_distance_cases_have_a_footprint_and_boxes_that_tile_the_image():
+    """Each case says its reference ray count and why; its regions cover every pixel exactly once,
+    so no pixel is judged alone against a footprint average it cannot reproduce pixel by pixel."""
+    from burnish.conformance.runner.budget import missing_parts
+
+    assert len(CASES) >= 2 and any(c.monte_carlo for c in CASES) and any(not c.monte_carlo for c in CASES)
+    for case in CASES:
+        footprint = case.data["footprint"]
+        assert footprint["referenceSupersample"] >= 16 and len(footprint["reason"]) >= 40
+        assert not missing_parts(case.tolerance, case.monte_carlo)
+        width, height = case.size
+        cover = np.zeros((height, width), int)
+        for region in case.tolerance["regions"]:
+            x0, y0, x1, y1 = region["box"]
+            cover[y0:y1, x0:x1] += 1
+            assert len(region["reason"]) >= 40
+        assert np.all(cover == 1), case.id
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+def test_distance_reference_is_the_footprint_average_at_its_ray_count(case):
+    paths = reference_paths(case.id)
+    meta = json.loads(paths["metadata"].read_text())
+    assert meta["renderer"] == "burnish.conformance.reference" and meta["case"] == case.id
+    assert meta["supersample"] == case.data["footprint"]["referenceSupersample"]
+    assert paths["variance"].is_file() == case.monte_carlo
+    assert is_current(case), "stale reference: python -m burnish.conformance.runner.distance"
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+def test_mipmapped_delta_fails_the_distance_case(case):
+    """Today's trilinear-filtered Δ (the mean Δ over the footprint) loses the scratches' spread."""
+    result = _judge(case, _render(case, "mip"))
+    assert not result.passed and any(r.startswith("region") for r in result.reasons)
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+def test_far_field_without_covariance_fails_the_distance_case(case):
+    from burnish.conformance.mutants import candidate_function
+    from burnish.conformance.mutants.distance import FARFIELD_WITHOUT_COVARIANCE
+
+    assert not _judge(case, candidate_function(FARFIELD_WITHOUT_COVARIANCE)(case)).passed
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(strict=True, reason=FAR_FIELD_NOT_YET[c.id]))
+                                  if c.id in FAR_FIELD_NOT_YET else c for c in CASES], ids=lambda c: c.id)
+def test_viewer_far_field_passes_the_distance_case(case):
+    """The viewer by the route (render_case: its default scratch filter, the far field)."""
+    from burnish.conformance.runner.viewer import render_case
+
+    result = _judge(case, render_case(case))
+    assert result.passed, result.reasons
