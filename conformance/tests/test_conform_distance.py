@@ -16,10 +16,12 @@ from burnish.conformance.runner.references import is_current, load_reference, re
 
 CASES = load_distance_cases()
 
-#: Measured when the far field of issue 15 item 2 (wip/h15-model b0b0464) was merged: boxes failing
-#: of 16 (the box means' relative error ranged −64 % … +158 % on the punctual case).
-FAR_FIELD_NOT_YET = {"minification-16to1-punctual": "13 of 16 boxes outside the budget",
-                     "minification-8to1-studio-env-only": "boxes outside the budget"}
+#: Measured when the far field of issue 15 item 2 (wip/h15-model b0b0464) was merged: boxes outside
+#: the budget, of 16, and the range of the box means' relative error (mipmapped Δ for comparison).
+FAR_FIELD_NOT_YET = {
+    "minification-16to1-punctual": "far field: 13 of 16 boxes fail, −64 % … +158 % (mip: 15, −98 % … +78 %)",
+    "minification-8to1-studio-env-only": "far field: 12 of 16 boxes fail, −24 % … +72 % (mip: 16, −99 % … −40 %)",
+}
 
 
 def _render(case, scratch_filter):
