@@ -70,7 +70,7 @@ class Config:
     viewer_samples: int | None = None   # viewer environment samples (None: the viewer's default)
 
 
-FULL = Config(size=48, min_rays=8, env_spp=512, frames=16, window=12, time_size=256, rounds=5)
+FULL = Config(size=48, min_rays=8, env_spp=512, frames=16, window=12, time_size=128, rounds=5)
 QUICK = Config(size=8, min_rays=2, env_spp=8, frames=3, window=4, time_size=32, rounds=1,
                levels=(0, 3), viewer_samples=8)
 
@@ -396,6 +396,8 @@ def plot(payload: dict, folder: Path) -> list[Path]:
 #: Preview exposure per scene of the side-by-side picture (linear radiance scale before Reinhard).
 PICTURE_EXPOSURE = {"punctual": 0.1, "studio": 1.5}
 LABEL_WIDTH = 92
+#: Row labels of the picture (ASCII: PIL's default bitmap font has no Δ).
+PICTURE_LABELS = {"truth": "ground truth", "mip": "mipmapped delta", "farfield": "far field", "base": "base, 1 spp"}
 
 
 def picture(images: dict, payload: dict, path: Path) -> Path:
@@ -422,7 +424,7 @@ def picture(images: dict, payload: dict, path: Path) -> Path:
     for scene, order, block in blocks:
         canvas.paste(Image.fromarray(block), (LABEL_WIDTH, y))
         for k, key in enumerate(order):
-            label = {"truth": "ground truth", "mip": "mipmapped Δ", "farfield": "far field", "base": "base, 1 spp"}[key]
+            label = PICTURE_LABELS[key]
             draw.text((3, y + k * side + side // 2 - 12), scene, fill=(90, 90, 90))
             draw.text((3, y + k * side + side // 2), label, fill=(0, 0, 0))
         y += block.shape[0]
