@@ -371,8 +371,7 @@ def plot(payload: dict, folder: Path) -> list[Path]:
             error = statistics.mean(r["errors"][m]["flip"] for r in far)
             ax.scatter([mine[0]["time_ms"][m]], [error], s=30, color=colours[m], label=METHOD_LABELS[m], zorder=3)
             ax.annotate(m, (mine[0]["time_ms"][m], error), fontsize=7, xytext=(3, 2), textcoords="offset points")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
+        ax.margins(0.25)   # linear axes: the points lie within a few tens of per cent of each other
         ax.set_xlabel(f"frame time, ms ({payload['config']['time_size']}², median)")
         ax.set_ylabel("mean FLIP, minification ≥ 8:1")
         ax.set_title(scene, fontsize=9)
