@@ -100,6 +100,7 @@ def run(args: argparse.Namespace) -> int:
         extra["minification"] = minification.measure(args.quick, args.out / "references", args.workers,
                                                      progress=not args.quick, images=images)
         minification.write(args.out, extra["minification"], images)
+        extra["sections"] = [minification.html_table(extra["minification"])]
         print(minification.format_table(extra["minification"]))
     payload = {"machine": machine, "rounds": rounds, "quick": args.quick, "seconds": time.perf_counter() - started,
                "defaults": default_setting_fields(), "scenes": [asdict(r) for r in results], **extra}

@@ -202,10 +202,7 @@ def write(folder: Path, payload: dict) -> Path:
         from .pyrender_anchor import html_table as anchor_table
 
         parts.append(anchor_table(payload["anchor"]))
-    if "minification" in payload:
-        from .minification import html_table as minification_table
-
-        parts.append(minification_table(payload["minification"]))
+    parts += payload.get("sections", [])   # HTML of other studies (bench tradeoff --minification)
     path = folder / "report.html"
     path.write_text("\n".join(parts))
     return path
