@@ -81,7 +81,7 @@ SAMPLES = [
            "A head-on plate under a directional light; camera N is 2^N times as far as camera 0 with the "
            "same field of view, so every pixel keeps its half vector and only the texels per pixel grow "
            "(2^N at 64 × 64). The ground truth at a distance is the footprint average of the deformed "
-           "lobe (spec §6): the scratches' halo must stay while mipmapping averages Δ away.",
+           "lobe (spec §6.7): the scratches' halo must stay while mipmapping averages Δ away.",
            ("minification", "deformation smooth", "several cameras", "directional light"), ladder,
            textures=(TEXTURE,), views=tuple(View(camera=level) for level in range(LEVELS))
            + tuple(View(camera=level, environment="studio", lights=False) for level in range(LEVELS)),
