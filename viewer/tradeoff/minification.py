@@ -10,21 +10,25 @@ per pixel, under its directional light and, lights off, under the studio map. At
   table; an upper bound of the N render's own error if the midpoint rule converges
   monotonically).
 - **methods** (viewer, 1 sample per pixel): ``mip``, the mipmapped Δ of today's
-  trilinear-filtered scratch map; ``farfield``, the far-field lobe (when the viewer has the
-  ``scratch_filter`` setting); ``base``, the base level only (``conformance_sampling``:
-  bilinear, no mipmaps: the scene's only texture is the scratch map, so this is the
-  scratch map's base level and nothing else changes).
+  trilinear-filtered scratch map (``scratch_filter="mip"``); ``farfield``, the far-field lobe
+  (issue 15 item 2, ``scratch_filter="farfield"``, when the viewer has the setting); ``base``,
+  the base level only (``scratch_filter="base"`` with ``conformance_sampling``: bilinear, no
+  mipmaps; the scene's only texture is the scratch map, so before the far field existed
+  ``conformance_sampling`` alone was the same thing).
 - **errors**: mean FLIP (the conformance suite's pinned parameters) and relative L1 of the
   radiance over the whole image (every pixel is plate).
-- **temporal stability**: FRAMES frames while the camera creeps back, each 1/64 of its
+- **temporal stability**: ``frames`` frames while the camera creeps back, each 1/64 of its
   distance further (image features off the axis slide ≈ 1/3 pixel a frame), on a small
   window off the axis; the mean frame-to-frame change |I_k+1 − I_k| over the mean radiance,
-  for each method and for the ground truth (the target: the change the motion itself makes).
-- **frame time**: interleaved draws at TIME_SIZE² of every method, median of the rounds.
+  for each method and for the ground truth at N/2 rays (the target: the change the motion
+  itself makes; under the studio it also holds the reference's Monte Carlo noise).
+- **frame time**: interleaved draws at ``time_size``² of every method (camera 3's view), median
+  of the rounds after a warm-up round.
 
-A level's image is the centre crop of the 64 × 64 image of camera N (``--quick``: 16 × 16 and
-fewer rays), so it always shows 2^N texels per pixel: a narrower field of view keeps the pixel's
-angle. References are cached in OUT/references (keyed by the reference code's hash).
+A level's image is the centre crop (FULL: 48 × 48; ``--quick``: 8 × 8, levels 1:1 and 8:1, few
+rays) of the 64 × 64 image of camera N, so it always shows 2^N texels per pixel: a narrower
+field of view keeps the pixel's angle. References are cached in OUT/references (keyed by the
+reference code's hash and the asset's bytes).
 """
 
 from __future__ import annotations
