@@ -210,9 +210,11 @@ def _probes(distribution, rng, n=64):
 
 
 @pytest.mark.parametrize("distribution", ["ashikhmin-shirley", "ward", "ggx"])
-@pytest.mark.parametrize("mode", ["linear", "smooth"])
-def test_farfield_glsl_matches_model_on_probes(ctx, programs, distribution, mode):
-    """D_FarField, the widened widths and the mass scale of farfield.glsl against the float64 model.
+@pytest.mark.parametrize("mode, ec", [("linear", False), ("smooth", False), ("linear", True), ("smooth", True)],
+                         ids=["linear", "smooth", "linear-ec", "smooth-ec"])
+def test_farfield_glsl_matches_model_on_probes(ctx, programs, distribution, mode, ec):
+    """D_FarField (per mode, with and without the energy factor at μ), the widened widths and the
+    mass scale of farfield.glsl against the float64 model.
 
     Bound: 1e-4 relative (the 2×2 inverse and Jacobi rotation of ~40 float32 operations on
     precisions up to 2e3, measured ≤ 2e-5) plus the model's own change when every input moves by
@@ -226,12 +228,12 @@ def test_farfield_glsl_matches_model_on_probes(ctx, programs, distribution, mode
     rows[1, :, :2], rows[1, :, 2:] = mu, sigma[:, :2]
     rows[2, :, 0], rows[2, :, 1:3], rows[2, :, 3] = sigma[:, 2], params, rotation
     defines = (DISTRIBUTION_DEFINES[distribution], "MATERIAL_SCRATCHED_ANISOTROPY", f"DEFORMATION_{mode.upper()}",
-               "USE_SCRATCH_FARFIELD")
+               "USE_SCRATCH_FARFIELD") + (("ENERGY_CONSERVING",) if ec else ())
     got = run_probes(ctx, programs, defines, rows)
     assert np.all(np.isfinite(got)), "non-finite far-field output"
 
     def model(h, mu, sigma, params):
-        return d_far_field(h, mu, sigma, distribution, params, rotation, mode)
+        return d_far_field(h, mu, sigma, distribution, params, rotation, mode, ec)
 
     want = model(h, mu, sigma, params)
     slack = 0.0
@@ -263,3 +265,27 @@ def test_farfield_covariance_guard_in_model_and_shader_agree():
     np.testing.assert_allclose(sigma[0], (0.0, 0.01, 0.0), atol=1e-15)  # Σxx = 0.08 − 0.09 < 0 → 0, Σxy → 0
     np.testing.assert_allclose(sigma[1], (0.0, 0.01, 0.0), atol=1e-15)
     np.testing.assert_array_equal(sigma[2], 0.0)
+
+
+def test_scratch_filter_option_names_and_conformance_default(ctx):
+    """The interface H15T measures with: scratch_filter in {farfield, mip, base} (the CLI's copy of
+    the names equals programs.SCRATCH_FILTERS), None = farfield, or base under
+    conformance_sampling (spec §6.5: the stored references sample the base level), where an
+    explicit farfield still compiles the far field; anything else is refused."""
+    from burnish.viewer import programs, render_cli
+
+    assert render_cli.SCRATCH_FILTERS == programs.SCRATCH_FILTERS == ("farfield", "mip", "base")
+    renderer = Renderer(ctx, scene(1.0, random_scratch_map(size=4)))
+    material = renderer.scene.materials[0]
+
+    def defines(**settings):
+        return programs.material_defines(material, renderer.shading_options(RenderSettings(8, 8, **settings)))
+
+    assert "USE_SCRATCH_FARFIELD" in defines()
+    assert "USE_SCRATCH_FARFIELD" not in defines(conformance_sampling=True)
+    assert "USE_SCRATCH_FARFIELD" in defines(conformance_sampling=True, scratch_filter="farfield")
+    assert "USE_SCRATCH_FARFIELD" not in defines(scratch_filter="mip")
+    assert "USE_SCRATCH_FARFIELD" not in defines(scratch_filter="base")
+    renderer.release()
+    with pytest.raises(ValueError, match="scratch_filter"):
+        RenderSettings(8, 8, scratch_filter="trilinear")
