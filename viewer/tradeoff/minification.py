@@ -22,8 +22,8 @@ per pixel, under its directional light and, lights off, under the studio map. At
   window off the axis; the mean frame-to-frame change |I_k+1 − I_k| over the mean radiance,
   for each method and for the ground truth at N/2 rays (the target: the change the motion
   itself makes; under the studio it also holds the reference's Monte Carlo noise).
-- **frame time**: interleaved draws at ``time_size``² of every method (camera 3's view), median
-  of the rounds after a warm-up round.
+- **frame time**: interleaved draws at ``time_size``² (``time_size_env``² under the studio) of
+  every method (camera 3's view), median of the rounds after a warm-up round.
 
 A level's image is the centre crop (FULL: 48 × 48; ``--quick``: 8 × 8, levels 1:1 and 8:1, few
 rays) of the 64 × 64 image of camera N, so it always shows 2^N texels per pixel: a narrower
@@ -68,13 +68,16 @@ class Config:
     env_spp: int              # reference environment samples per pixel (spread over the N² rays)
     frames: int               # temporal: frames of the camera creep
     window: int               # temporal: window side (pixels)
-    time_size: int            # frame-time image side
+    time_size: int            # frame-time image side (punctual)
     rounds: int               # frame-time interleaved rounds
     levels: tuple = LEVELS
     viewer_samples: int | None = None   # viewer environment samples (None: the viewer's default)
+    time_size_env: int | None = None    # frame-time image side under the environment (None: time_size)
 
 
-FULL = Config(size=48, min_rays=8, env_spp=512, frames=16, window=12, time_size=128, rounds=5)
+#: Frame times at 512² punctual (shorter frames are mostly overhead: 128² gave −1 % and +54 % for the
+#: far field in two runs) and 128² under the studio (MIS 512 takes seconds a frame on llvmpipe).
+FULL = Config(size=48, min_rays=8, env_spp=512, frames=16, window=12, time_size=512, rounds=7, time_size_env=128)
 QUICK = Config(size=8, min_rays=2, env_spp=8, frames=3, window=4, time_size=32, rounds=1,
                levels=(0, 3), viewer_samples=8)
 
@@ -277,16 +280,24 @@ def measure(quick: bool, cache: Path, workers: int = 2, progress: bool = True, l
             if row.scene == kind:
                 row.time_ms = timing[kind]
         renderer.release()
-    return {"quick": quick, "config": config.__dict__, "methods": list(chosen), "has_farfield": "farfield" in chosen,
+    return {"quick": quick, "config": config.__dict__,
+            "frame_sizes": {kind: frame_side(config, kind != "punctual") for kind in timing},
+            "methods": list(chosen), "has_farfield": "farfield" in chosen,
             "env": {"file": ENV_FILE, "rotation_degrees": ENV_ROTATION_DEGREES},
             "rows": [row.__dict__ for row in rows]}
+
+
+def frame_side(config: Config, environment: bool) -> int:
+    """The frame-time image side of a scene (time_size, or time_size_env under an environment)."""
+    return config.time_size_env if environment and config.time_size_env else config.time_size
 
 
 def frame_times(renderer, scene, base, config: Config, chosen, ctx) -> dict:
     """Median ms per method: interleaved draws at time_size² of camera 3's view; round 0 warms up."""
     from ..camera import scene_view
 
-    settings = replace(base, width=config.time_size, height=config.time_size)
+    side = frame_side(config, scene.environment is not None)
+    settings = replace(base, width=side, height=side)
     view = scene_view(level_camera(scene, 3 if 3 in config.levels else config.levels[-1], FULL_SIZE), 1.0)
     times: dict = {m: [] for m in chosen}
     for round_ in range(config.rounds + 1):
@@ -320,7 +331,7 @@ def format_table(payload: dict) -> str:
         lines.append(line)
     for scene in dict.fromkeys(r["scene"] for r in payload["rows"]):
         times = next(r["time_ms"] for r in payload["rows"] if r["scene"] == scene)
-        lines.append(f"  frame time {scene} ({payload['config']['time_size']}², median of "
+        lines.append(f"  frame time {scene} ({payload['frame_sizes'][scene]}², median of "
                      f"{payload['config']['rounds']}): " + ", ".join(f"{m} {t:.1f} ms" for m, t in times.items()))
     return "\n".join(lines)
 
@@ -376,7 +387,7 @@ def plot(payload: dict, folder: Path) -> list[Path]:
             ax.scatter([mine[0]["time_ms"][m]], [error], s=30, color=colours[m], label=METHOD_LABELS[m], zorder=3)
             ax.annotate(m, (mine[0]["time_ms"][m], error), fontsize=7, xytext=(3, 2), textcoords="offset points")
         ax.margins(0.25)   # linear axes: the points lie within a few tens of per cent of each other
-        ax.set_xlabel(f"frame time, ms ({payload['config']['time_size']}², median)")
+        ax.set_xlabel(f"frame time, ms ({payload['frame_sizes'][scene]}², median)")
         ax.set_ylabel("mean FLIP, minification ≥ 8:1")
         ax.set_title(scene, fontsize=9)
         ax.grid(True, which="both", lw=0.3, alpha=0.5)
@@ -459,6 +470,6 @@ def html_table(payload: dict) -> str:
     out.append("</table>")
     for scene in dict.fromkeys(r["scene"] for r in payload["rows"]):
         times = next(r["time_ms"] for r in payload["rows"] if r["scene"] == scene)
-        out.append(f"<p>Frame time, {scene} ({payload['config']['time_size']}², median): "
+        out.append(f"<p>Frame time, {scene} ({payload['frame_sizes'][scene]}², median): "
                    + ", ".join(f"{html.escape(METHOD_LABELS[m])} {t:.1f} ms" for m, t in times.items()) + "</p>")
     return "\n".join(out)
