@@ -8,7 +8,7 @@ pixels the ratio σ_ref / (the budget without the ``referenceNoise`` part), its 
 
 from __future__ import annotations
 
-import sys
+import argparse
 
 import numpy as np
 
@@ -33,8 +33,14 @@ def noise_table(pattern=None):
 
 
 def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    rows = noise_table(argv[0] if argv else None)
+    parser = argparse.ArgumentParser(
+        prog="python -m burnish.conformance.runner.noise",
+        description="How much of each environment case's budget its stored reference's own Monte Carlo "
+                    "noise takes (conformance/README.md aims at ≤ ¼).",
+        epilog="example:\n  python -m burnish.conformance.runner.noise 'fig15*'   the fig15 environment cases",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("cases", nargs="?", metavar="GLOB", help="case ids to report (default: every case)")
+    rows = noise_table(parser.parse_args(argv).cases)
     print(f"{'case':44} {'spp':>5} {'p50':>6} {'p90':>6} {'p99':>6} {'≤ ¼':>6}   (σ_ref / budget without noise)")
     for cid, spp, p50, p90, p99, share in rows:
         print(f"{cid:44} {spp:5d} {p50:6.3f} {p90:6.3f} {p99:6.3f} {share:6.1%}")
