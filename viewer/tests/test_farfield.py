@@ -24,6 +24,7 @@ from burnish.viewer.renderer import Renderer, RenderSettings
 from burnish.viewer.scratch_moments import scratch_moments
 
 from .conftest import TEST_SHADERS
+from .test_vectors import run_pass
 
 SIZE = 64
 MAP_SIZE = 16
@@ -157,29 +158,8 @@ def test_far_field_falls_back_to_mip_above_the_memory_bound():
 
 
 def run_probes(ctx, programs, defines, rows):
-    """Draw farfield_probe.frag over an N×1 RGBA32F target; rows (R, N, 4) float32 are the inputs
-    (the mechanism of test_vectors.run_pass, with this file's probe shader)."""
-    import moderngl
-
-    from burnish.viewer.renderer import release_framebuffer
-
-    n = rows.shape[1]
-    program = programs.get("background.vert", "farfield_probe.frag", defines)
-    inputs = ctx.texture((n, rows.shape[0]), 4, np.ascontiguousarray(rows, np.float32).tobytes(), dtype="f4")
-    inputs.filter = (moderngl.NEAREST, moderngl.NEAREST)
-    inputs.use(location=0)
-    program["u_Inputs"] = 0
-    target = ctx.texture((n, 1), 4, dtype="f4")
-    fbo = ctx.framebuffer([target])
-    fbo.use()
-    ctx.viewport = (0, 0, n, 1)
-    vao = ctx.vertex_array(program, [])
-    vao.render(moderngl.TRIANGLES, vertices=3)
-    result = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(n, 4).astype(np.float64)
-    vao.release()
-    release_framebuffer(ctx, fbo)
-    inputs.release()
-    return result
+    """farfield_probe.frag over an N×1 target, drawn as test_vectors draws vectors.frag."""
+    return run_pass(ctx, programs, defines, rows, shader="farfield_probe.frag")
 
 
 @pytest.fixture(scope="module")

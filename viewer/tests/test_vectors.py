@@ -58,12 +58,13 @@ def programs(gl):
     cache.release()
 
 
-def run_pass(ctx, programs, defines, rows, textures=(), uniforms=None):
-    """Draw vectors.frag over an N×1 RGBA32F target; rows (R, N, 4) float32 are the inputs."""
+def run_pass(ctx, programs, defines, rows, textures=(), uniforms=None, shader="vectors.frag"):
+    """Draw ``shader`` (a probe fragment shader, vectors.frag by default) over an N×1 RGBA32F
+    target; rows (R, N, 4) float32 are the inputs, read from ``u_Inputs``."""
     import moderngl
 
     n = rows.shape[1]
-    program = programs.get("background.vert", "vectors.frag", defines)
+    program = programs.get("background.vert", shader, defines)
     inputs = ctx.texture((n, rows.shape[0]), 4, np.ascontiguousarray(rows, np.float32).tobytes(), dtype="f4")
     inputs.filter = (moderngl.NEAREST, moderngl.NEAREST)
     inputs.use(location=0)
