@@ -9,6 +9,11 @@ import numpy as np
 
 from burnish.scene.model import MIRRORED_REPEAT, Light, Primitive, TextureRef
 
+# GL enums used with moderngl (same values as glTF's sampler enums).
+GL_NEAREST, GL_LINEAR = 0x2600, 0x2601
+GL_LINEAR_MIPMAP_LINEAR = 0x2703
+GL_MIPMAP_FILTERS = (0x2700, 0x2701, 0x2702, 0x2703)
+
 #: Must match MAX_LIGHTS in shaders/punctual.glsl.
 MAX_LIGHTS = 8
 LIGHT_TYPES = {"directional": 0, "point": 1, "spot": 2}

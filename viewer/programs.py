@@ -23,6 +23,7 @@ from pathlib import Path
 
 from burnish.scene.model import Material
 
+from .gpu_data import GL_LINEAR, GL_LINEAR_MIPMAP_LINEAR
 from .scratch_moments import MOMENT_MAX_SIZE
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
@@ -92,7 +93,7 @@ class ShadingOptions:
 
 #: The scratch sampler filters under which the far field replaces the scratch texture: its
 #: textures are read trilinearly, which is the per-texel lookup only for these (GL enums).
-_TRILINEAR_MIN, _LINEAR_MAG = (None, 0x2703), (None, 0x2601)
+_TRILINEAR_MIN, _LINEAR_MAG = (None, GL_LINEAR_MIPMAP_LINEAR), (None, GL_LINEAR)
 
 
 def _far_field_applies(texture) -> bool:

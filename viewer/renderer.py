@@ -25,14 +25,10 @@ from burnish.scene.model import (REPEAT, Environment, Light, Material,
 
 from .camera import View
 from .environment import GpuEnvironment
-from .gpu_data import (MAX_LIGHTS, VERTEX_ATTRIBUTES, VERTEX_FORMAT, light_uniforms, mat4_bytes, mirror_axes,
-                       texture_payload, uv_transform, vertex_data)
+from .gpu_data import (GL_LINEAR, GL_LINEAR_MIPMAP_LINEAR, GL_MIPMAP_FILTERS, GL_NEAREST, MAX_LIGHTS,
+                       VERTEX_ATTRIBUTES, VERTEX_FORMAT, light_uniforms, mat4_bytes, mirror_axes, texture_payload,
+                       uv_transform, vertex_data)
 from .programs import SCRATCH_FILTERS, TECHNIQUES, ProgramCache, ShadingOptions, gouraud_defines, material_defines
-
-# GL enums used with moderngl (same values as glTF's sampler enums).
-GL_NEAREST, GL_LINEAR = 0x2600, 0x2601
-GL_LINEAR_MIPMAP_LINEAR = 0x2703
-GL_MIPMAP_FILTERS = (0x2700, 0x2701, 0x2702, 0x2703)
 
 #: Largest supersampling factor: 8× of a 2048² image is already 16384², llvmpipe's limit.
 MAX_SUPERSAMPLE = 8
