@@ -327,8 +327,8 @@ class Renderer:
             _set(program, "u_ScratchedAniso_rotation", float(ext.rotation))
             ref = ext.scratch
             if ref is not None and "u_ScratchedAniso_scratchMomentsA" in program:
-                unit = self._bind_moments(program, ref, unit)   # the far field reads these instead
-            elif ref is not None and "u_ScratchedAniso_scratchTexture" in program:
+                unit = self._bind_moments(program, ref, unit)   # the far field reads these as well
+            if ref is not None and "u_ScratchedAniso_scratchTexture" in program:
                 self._bind_texture(program, "u_ScratchedAniso_scratchTexture", ref, False, unit,
                                    base_level=self._scratch_filter == "base")
                 unit += 1

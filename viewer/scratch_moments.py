@@ -5,13 +5,12 @@ the texture-transform rotation and mirror of eq. (21): the shader turns the stat
 farfield.glsl) at S × S points of the texel's cell of the *bilinear reconstruction* (the field
 that the reference renderer's rays see, spec §6.5: for a map of independent texels it has about
 (2/3)² of the texels' variance, so texel moments would over-widen the lobe 2.25×), and averages
-their moments over the cell. Two float32 RGBA textures carry everything the far-field program
-reads, so it fetches two textures where the per-texel program fetches one (the scratch texture
-itself is not read):
+their moments over the cell, split into the flat core (|Δ| ≤ FLAT_DELTA) and the rest (spec
+eq. (F11)). Two float32 RGBA textures carry the eight moments; the per-texel Δ of the magnified end
+comes from the scratch texture itself, as in the per-texel program:
 
-- ``a`` = (the stored texel c/(2^b − 1), three channels, E[Δx]): its mipmapped normal gives the
-  per-texel Δ exactly as the mipmapped scratch texture does (eq. (F10)'s magnified end);
-- ``b`` = (E[Δy], E[Δx²], E[Δy²], E[ΔxΔy]).
+- ``a`` = (w = E[f], E[fΔx], E[fΔy], E[(1−f)Δx]), f the flat indicator;
+- ``b`` = (E[(1−f)Δy], E[(1−f)Δx²], E[(1−f)Δy²], E[(1−f)ΔxΔy]).
 
 GL builds the mip chains by box filtering: moments average linearly, so every level holds the
 mean and second moment of Δ over its footprint (LEAN mapping, Olano & Baker 2010). No glTF
@@ -34,6 +33,8 @@ MOMENT_MAX_SIZE = 2048
 SCRATCH_MIN_LENGTH2 = 0.25
 #: Spec eq. (22): |Δ| ≤ 0.99.
 DELTA_MAX = 0.99
+#: Spec eq. (F11): the flat core, |Δ| ≤ FLAT_DELTA (burnish.conformance.farfield.FLAT_DELTA).
+FLAT_DELTA = 0.01
 #: Points per texel and axis at which the bilinear reconstruction is decoded (offsets (k + ½)/S − ½
 #: texel from the centre); maps wider or taller than SUBSAMPLES_FULL_SIZE use SUBSAMPLES // 2, so
 #: that a 2048² map loads in seconds (the midpoint rule's error on the within-texel variance
@@ -115,8 +116,8 @@ def scratch_moments(texels: np.ndarray, bits: int, scale: float, repeat_s: bool 
 
     Returns
     -------
-    a : (H, W, 4) float32, (c/(2^b − 1) three channels, E[Δx])
-    b : (H, W, 4) float32, (E[Δy], E[Δx²], E[Δy²], E[ΔxΔy])
+    a : (H, W, 4) float32, (w, E[fΔx], E[fΔy], E[(1−f)Δx])
+    b : (H, W, 4) float32, (E[(1−f)Δy], E[(1−f)Δx²], E[(1−f)Δy²], E[(1−f)ΔxΔy])
     """
     texels = np.asarray(texels)
     if texels.ndim == 2:
@@ -137,8 +138,10 @@ def scratch_moments(texels: np.ndarray, bits: int, scale: float, repeat_s: bool 
         n = [2.0 * _upsample(_upsample(np.ascontiguousarray(unorm[..., c]), 1, points, repeat_s), 0, points,
                              repeat_t, padded=True) - 1.0 for c in range(3)]
         x, y = unit_deltas(n[0], n[1], n[2], scale)                  # Δ at each reconstruction point
-        means = [_cell_mean(m, points) for m in (x, y, x * x, y * y, x * y)]
-        a_rows.append(np.concatenate((unorm[1:-1], means[0][..., None]), axis=-1))
-        b_rows.append(np.stack(means[1:], axis=-1))
+        flat = (x * x + y * y <= np.float32(FLAT_DELTA * FLAT_DELTA)).astype(np.float32)
+        rx, ry = x - flat * x, y - flat * y                          # (1 − f) Δ
+        means = [_cell_mean(m, points) for m in (flat, flat * x, flat * y, rx, ry, rx * x, ry * y, rx * y)]
+        a_rows.append(np.stack(means[:4], axis=-1))
+        b_rows.append(np.stack(means[4:], axis=-1))
     return (np.ascontiguousarray(np.concatenate(a_rows), np.float32),
             np.ascontiguousarray(np.concatenate(b_rows), np.float32))

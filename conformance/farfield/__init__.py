@@ -14,9 +14,11 @@ hash of that folder, and nothing here changes the normative pixel. The viewer's 
 ``viewer/shaders/farfield.glsl`` (same names: ``d_far_field`` ↔ ``D_FarField``).
 """
 
-from .lobe import (LOBE_PRECISION_SCALE, d_far_field, far_field_lobe, far_field_scale, lobe_precision,
-                   symmetric_eigen2)
-from .moments import covariance, delta_moments, moment_mip_chain, transform_moments
+from .lobe import (LOBE_PRECISION_SCALE, d_far_field, d_far_field_mixture, far_field_lobe, far_field_scale,
+                   lobe_precision, symmetric_eigen2)
+from .moments import (FLAT_DELTA, covariance, delta_moments, footprint_statistics, mixture_moments, moment_mip_chain,
+                      transform_mixture_moments, transform_moments)
 
-__all__ = ["LOBE_PRECISION_SCALE", "covariance", "d_far_field", "delta_moments", "far_field_lobe",
-           "far_field_scale", "lobe_precision", "moment_mip_chain", "symmetric_eigen2", "transform_moments"]
+__all__ = ["FLAT_DELTA", "LOBE_PRECISION_SCALE", "covariance", "d_far_field", "d_far_field_mixture", "delta_moments",
+           "far_field_lobe", "far_field_scale", "footprint_statistics", "lobe_precision", "mixture_moments",
+           "moment_mip_chain", "symmetric_eigen2", "transform_mixture_moments", "transform_moments"]

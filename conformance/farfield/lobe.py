@@ -155,3 +155,35 @@ def d_far_field(h, mu, sigma, distribution, params, rotation=0.0, mode="linear",
     value = d_deformed(h, mu, lambda p: d(p, new_params[..., 0], new_params[..., 1]), mode, new_rotation,
                        energy_conserving)
     return scale * value
+
+
+@quiet
+def d_far_field_mixture(h, core_share, core_delta, mu, sigma, distribution, params, rotation=0.0, mode="linear",
+                        energy_conserving=False):
+    """The two-part far field, eq. (F13): c · D'(h; Δ_core) + (1 − c) · D_far(h; μ, Σ).
+
+    The footprint's flat core (share c, mean Δ_core, spread ≤ FLAT_DELTA) keeps the material's own
+    lobe, only shifted; the rest is the widened lobe of :func:`d_far_field`. The split is exact
+    (the expectation is linear in the footprint's distribution); only the rest is approximated.
+
+    Parameters
+    ----------
+    h : (..., 3) float64
+    core_share : (...) float64 in [0, 1]; core_delta : (..., 2) float64
+    mu, sigma : the rest's mean and covariance (:func:`.moments.footprint_statistics`)
+    distribution, params, rotation, mode, energy_conserving : as :func:`d_far_field`
+
+    Returns
+    -------
+    (...) float64; c = 0 is :func:`d_far_field`, and c = 0 with Σ = 0 the per-texel model.
+    """
+    _check(distribution)
+    h, core_share, core_delta = as_real(h, core_share, core_delta)
+    rest = d_far_field(h, mu, sigma, distribution, params, rotation, mode, energy_conserving)
+    if mode == "none":
+        return rest
+    d = _DISTRIBUTIONS[distribution]
+    params = as_real(params)
+    core = d_deformed(h, core_delta, lambda p: d(p, params[..., 0], params[..., 1]), mode, rotation,
+                      energy_conserving)
+    return core_share * core + (1.0 - core_share) * rest

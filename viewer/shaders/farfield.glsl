@@ -1,8 +1,11 @@
-// The far-field model of the scratch map (optional technique, spec §4.10): the statistics of Δ
-// over a pixel footprint (μ, Σ) fold into the lobe, E_Δ[D(T⁻¹(h; Δ))] ≈ D_{widened}(T⁻¹(h; μ)).
-// The float64 twin is conformance/farfield (same names: covariance ↔ scratchCovariance,
-// far_field_lobe ↔ farFieldLobe, d_far_field ↔ D_FarField). No uniforms; compiled only with
-// USE_SCRATCH_FARFIELD, after lobe.glsl (SurfaceParams, D_Deformed).
+// The far-field model of the scratch map (optional technique, spec §4.10): the footprint's Δ is
+// split into its flat core (share c, mean Δ_core) and the rest (μ, Σ); the core keeps the
+// material's lobe, the rest folds Σ into a widened lobe: E_Δ[D(T⁻¹(h; Δ))] ≈
+// c D(T⁻¹(h; Δ_core)) + (1 − c) D_{widened}(T⁻¹(h; μ)). The float64 twin is conformance/farfield
+// (same names: covariance ↔ scratchCovariance, footprint_statistics ↔ footprintStatistics,
+// far_field_lobe ↔ farFieldLobe, d_far_field ↔ D_FarField, d_far_field_mixture ↔
+// D_FarFieldMixture). No uniforms; compiled only with USE_SCRATCH_FARFIELD, after lobe.glsl
+// (SurfaceParams, D_Deformed, whose far-field form adds the core, D_FarFieldCore).
 
 #if !defined(USE_SCRATCH_FARFIELD)
 #error "farfield.glsl needs USE_SCRATCH_FARFIELD"
@@ -10,6 +13,7 @@
 
 #include "math.glsl"
 #include "lobe.glsl"
+#include "texels.glsl"
 
 // k of spec eq. (F5): centre precision k/α² of Ward (exp(−x²/α²): variance α²/2) and GGX (the
 // α² + 2σ² of specular antialiasing; the curvature match 4/α² measured twice the L1 error,
@@ -91,6 +95,62 @@ void farFieldLobe(inout SurfaceParams s, vec3 sigma)
     s.alpha = (sigma == vec3(0.0)) ? s.alpha : sqrt(LOBE_PRECISION_SCALE / lambda);
     s.farFieldScale = 1.0;
 #endif
+}
+
+// Spec eq. (F12): a rest mass below this holds no point of the footprint (filtering masses of
+// exactly 1 in float32 leaves 1 − w ≈ 1e-7); the rest's lobe is then the core's, unwidened.
+const float REST_MASS_MIN = 1e-6;
+
+// The two parts of the footprint (spec eq. (F12)), in (T, B).
+struct FootprintStatistics {
+    float coreShare;   // c = b·w
+    vec2 coreDelta;    // E[fΔ]/w
+    vec2 mu;           // the rest's mean (the texel merged in by the blend b)
+    vec3 sigma;        // the rest's covariance (Σxx, Σyy, Σxy), PSD
+};
+
+// Spec eq. (F12) from the filtered moment textures a = (w, E[fΔ], E[(1−f)Δx]), b = (E[(1−f)Δy],
+// E[(1−f)ΔΔᵀ]) (before eq. (21): turned here), the per-texel Δ (after eq. (21)) and the blend.
+// b = 0: exactly the per-texel point mass (c = 0, μ = Δ_texel, Σ = 0); non-finite moments give
+// that too.
+FootprintStatistics footprintStatistics(vec4 a, vec4 b, vec2 texelDelta, float blend, vec2 rotation, vec2 scaleSign)
+{
+    bool finite = !any(isnan(a)) && !any(isinf(a)) && !any(isnan(b)) && !any(isinf(b));
+    blend = finite ? blend : 0.0;
+    float share = finite ? clamp(a.x, 0.0, 1.0) : 0.0;
+    FootprintStatistics f;
+    f.coreShare = blend * share;
+    f.coreDelta = share > 0.0 ? rotateDelta(a.yz / share, rotation, scaleSign) : vec2(0.0);
+    vec2 restFirst = finite ? rotateDelta(vec2(a.w, b.x), rotation, scaleSign) : vec2(0.0);
+    vec3 restSecond = finite ? rotateCovariance(b.yzw, rotation, scaleSign) : vec3(0.0);
+    float keep = 1.0 - blend;
+    vec2 first = keep * texelDelta + blend * restFirst;
+    vec3 second = keep * vec3(texelDelta * texelDelta, texelDelta.x * texelDelta.y) + blend * restSecond;
+    float mass = 1.0 - f.coreShare;
+    bool empty = mass <= REST_MASS_MIN;
+    f.mu = empty ? f.coreDelta : first / mass;
+    f.sigma = empty ? vec3(0.0) : scratchCovariance(f.mu, second / mass);
+    return f;
+}
+
+// The two-part far field written into s (spec eq. (F13)): the core keeps the material's lobe at
+// Δ_core, the rest is the widened lobe at μ with the mass scale times 1 − c.
+void farFieldMixture(inout SurfaceParams s, FootprintStatistics f)
+{
+    s.coreShare = f.coreShare;
+    s.coreDelta = clampDelta(f.coreDelta);
+    s.coreAlpha = s.alpha;
+    s.coreAnisotropy = s.anisotropy;
+    s.delta = clampDelta(f.mu);
+    farFieldLobe(s, f.sigma);
+    s.farFieldScale *= 1.0 - f.coreShare;
+}
+
+// The two-part far-field distribution, spec eq. (F13) (the model's d_far_field_mixture).
+float D_FarFieldMixture(vec3 h, SurfaceParams s, FootprintStatistics f)
+{
+    farFieldMixture(s, f);
+    return D_Deformed(h, s);
 }
 
 // The far-field deformed distribution, spec eq. (F9): D' of the widened lobe shifted by μ = s.delta

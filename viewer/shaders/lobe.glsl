@@ -30,7 +30,12 @@ struct SurfaceParams {
     mat3 tilt;           // columns T̃, B̃, ñ of the naive baseline's tilted frame (tiltedFrame)
 #endif
 #if defined(USE_SCRATCH_FARFIELD)
-    float farFieldScale; // mass scale of the widened far-field lobe (farfield.glsl; 1 per texel)
+    // The two-part far field (farfield.glsl, spec eq. (F12), (F13)); per texel: scale 1, share 0.
+    float farFieldScale; // (1 − c) × the mass scale of the widened rest lobe, eq. (F8)
+    float coreShare;     // c, the share of the footprint's flat core
+    vec2 coreDelta;      // the core's mean Δ in (T, B)
+    vec2 coreAlpha;      // the material's own widths and rotation, which the core keeps
+    vec2 coreAnisotropy;
 #endif
 };
 
@@ -74,7 +79,22 @@ float D_NormalMapped(vec3 h, SurfaceParams s)
 }
 #endif
 
+#if defined(USE_SCRATCH_FARFIELD) && (defined(DEFORMATION_LINEAR) || defined(DEFORMATION_SMOOTH))
+// The flat core of the two-part far field, spec eq. (F13): the material's own lobe, shifted by the
+// core's mean Δ through the compiled warp (× the energy factor when flagged).
+float D_FarFieldCore(vec3 h, SurfaceParams s)
+{
+    vec3 pz = unwarp(h, s.coreDelta);
+    float d = D_Distribution(unrotate2(pz.xy, s.coreAnisotropy), pz.z, s.coreAlpha);
+#if defined(ENERGY_CONSERVING)
+    d = d > 0.0 ? d * energyFactor(h, s.coreDelta, pz.xy) : 0.0;
+#endif
+    return d;
+}
+#endif
+
 // D'(h) of the compiled technique: D(R(−θ) U(p')) (× the energy factor); spec eq. (29)–(31).
+// The far field adds its flat core: c D'_core + (1 − c) g D'_rest, spec eq. (F13).
 float D_Deformed(vec3 h, SurfaceParams s)
 {
     if (!(h.z > 0.0)) return 0.0;
@@ -89,6 +109,9 @@ float D_Deformed(vec3 h, SurfaceParams s)
 #if defined(ENERGY_CONSERVING)
     // Only where D > 0: the factor grows like 1/h.z at the rim and would turn 0 into NaN.
     d = d > 0.0 ? d * energyFactor(h, s.delta, pz.xy) : 0.0;
+#endif
+#if defined(USE_SCRATCH_FARFIELD)
+    if (s.coreShare > 0.0) d += s.coreShare * D_FarFieldCore(h, s);
 #endif
     return d;
 #else

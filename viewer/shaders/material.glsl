@@ -44,7 +44,7 @@ uniform int u_Material_emissiveTexCoord;
 uniform vec2 u_Material_emissiveMirror;
 #endif
 
-#if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)
+#if defined(HAS_SCRATCH_MAP)
 uniform sampler2D u_ScratchedAniso_scratchTexture;   // UNORM 8 or 16 bit, linear
 #endif
 #if defined(HAS_SCRATCH_MAP)
@@ -56,11 +56,12 @@ uniform vec2 u_ScratchedAniso_scratchRotation;       // (cos r, sin r), r = KHR_
 uniform vec2 u_ScratchedAniso_scratchScaleSign;      // signs of KHR_texture_transform.scale
 #endif
 #if defined(HAS_SCRATCH_MAP) && defined(USE_SCRATCH_FARFIELD)
-// The far-field textures (spec §4.10, viewer/scratch_moments.py), float32, trilinear with full
-// mip chains, addressed like the scratch texture; moments of Δ before eq. (21). They replace the
-// scratch texture: two fetches where the per-texel program makes one.
-uniform sampler2D u_ScratchedAniso_scratchMomentsA;  // (stored texel c/(2^b − 1), E[Δx])
-uniform sampler2D u_ScratchedAniso_scratchMomentsB;  // (E[Δy], E[Δx²], E[Δy²], E[ΔxΔy])
+// The far-field textures (spec §4.10, eq. (F11), viewer/scratch_moments.py), float32, trilinear
+// with full mip chains, addressed like the scratch texture; moments of Δ before eq. (21), f the
+// flat-core indicator. Read only where the footprint is minified (blend > 0); the scratch texture
+// only where it is not fully (blend < 1).
+uniform sampler2D u_ScratchedAniso_scratchMomentsA;  // (w = E[f], E[fΔx], E[fΔy], E[(1−f)Δx])
+uniform sampler2D u_ScratchedAniso_scratchMomentsB;  // (E[(1−f)Δy], E[(1−f)Δx²], E[(1−f)Δy²], E[(1−f)ΔxΔy])
 uniform vec2 u_ScratchedAniso_scratchSize;           // base level of the scratch map, texels
 #include "farfield.glsl"
 #endif
@@ -82,14 +83,23 @@ vec3 materialNormal(vec2 uv0, vec2 uv1)
 }
 #endif
 
+#if defined(HAS_SCRATCH_MAP)
+// The clamped perturbation Δ in (T, B) of spec eq. (18)–(22) of the scratch texture at uv with
+// the footprint dx, dy (GL's own level of detail: dFdx, dFdy of uv).
+vec2 scratchDeltaGrad(vec2 uv, vec2 dx, vec2 dy)
+{
+    vec3 n = decodeTexel(sampleSlotGrad(u_ScratchedAniso_scratchTexture, uv, u_ScratchedAniso_scratchMirror, dx, dy).rgb);
+    vec2 delta = deltaFromNormal(n, u_ScratchedAniso_scratchScale);
+    return clampDelta(rotateDelta(delta, u_ScratchedAniso_scratchRotation, u_ScratchedAniso_scratchScaleSign));
+}
+#endif
+
 #if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)
-// The clamped perturbation Δ in (T, B) of spec eq. (18)–(22) at this fragment.
+// The clamped perturbation Δ in (T, B) at this fragment.
 vec2 scratchDelta(vec2 uv0, vec2 uv1)
 {
     vec2 uv = slotUV(uv0, uv1, u_ScratchedAniso_scratchTexCoord, u_ScratchedAniso_scratchUVTransform);
-    vec3 n = decodeTexel(sampleSlot(u_ScratchedAniso_scratchTexture, uv, u_ScratchedAniso_scratchMirror).rgb);
-    vec2 delta = deltaFromNormal(n, u_ScratchedAniso_scratchScale);
-    return clampDelta(rotateDelta(delta, u_ScratchedAniso_scratchRotation, u_ScratchedAniso_scratchScaleSign));
+    return scratchDeltaGrad(uv, dFdx(uv), dFdy(uv));
 }
 #endif
 
@@ -116,25 +126,26 @@ void equalAreaFootprint(inout vec2 dx, inout vec2 dy)
     dy *= shrink;
 }
 
-// The statistics of Δ in (T, B) over this fragment's footprint: returns μ, writes Σ; spec eq.
-// (F3), (F4), (F10). Magnified (blend 0): μ is the per-texel Δ of the (mipmapped) stored texel,
-// exactly as scratchDelta of the per-texel program, and Σ = 0.
-vec2 scratchStatistics(vec2 uv0, vec2 uv1, out vec3 sigma)
+// The two parts of this fragment's footprint in (T, B); spec eq. (F10)–(F12). Magnified
+// (blend 0): the per-texel Δ of the scratch texture, exactly as scratchDelta of the per-texel
+// program, Σ = 0 and no core. Each texture is read only where its part of the blend is used
+// (explicit derivatives: the branches may differ between the fragments of a quad).
+FootprintStatistics scratchStatistics(vec2 uv0, vec2 uv1)
 {
     vec2 uv = slotUV(uv0, uv1, u_ScratchedAniso_scratchTexCoord, u_ScratchedAniso_scratchUVTransform);
     vec2 dx = dFdx(uv), dy = dFdy(uv);
-    equalAreaFootprint(dx, dy);
-    vec2 mirror = u_ScratchedAniso_scratchMirror;
-    vec2 rotation = u_ScratchedAniso_scratchRotation, signs = u_ScratchedAniso_scratchScaleSign;
-    vec4 a = sampleSlotGrad(u_ScratchedAniso_scratchMomentsA, uv, mirror, dx, dy);
-    vec4 b = sampleSlotGrad(u_ScratchedAniso_scratchMomentsB, uv, mirror, dx, dy);
-    vec2 texelDelta = deltaFromNormal(decodeTexel(a.xyz), u_ScratchedAniso_scratchScale);
-    texelDelta = clampDelta(rotateDelta(texelDelta, rotation, signs));
-    float blend = farFieldBlend(dx * u_ScratchedAniso_scratchSize, dy * u_ScratchedAniso_scratchSize);
-    vec2 first = vec2(a.w, b.x);
-    sigma = blend * rotateCovariance(scratchCovariance(first, b.yzw), rotation, signs);
-    vec2 mu = !any(isinf(first)) && !any(isnan(first)) ? rotateDelta(first, rotation, signs) : vec2(0.0);
-    return clampDelta(mix(texelDelta, mu, blend));
+    vec2 ex = dx, ey = dy;             // the equal-area footprint: the moments' level and the blend
+    equalAreaFootprint(ex, ey);
+    float blend = farFieldBlend(ex * u_ScratchedAniso_scratchSize, ey * u_ScratchedAniso_scratchSize);
+    vec2 texelDelta = vec2(0.0);
+    if (blend < 1.0) texelDelta = scratchDeltaGrad(uv, dx, dy);
+    vec4 a = vec4(0.0), b = vec4(0.0);
+    if (blend > 0.0) {
+        a = sampleSlotGrad(u_ScratchedAniso_scratchMomentsA, uv, u_ScratchedAniso_scratchMirror, ex, ey);
+        b = sampleSlotGrad(u_ScratchedAniso_scratchMomentsB, uv, u_ScratchedAniso_scratchMirror, ex, ey);
+    }
+    return footprintStatistics(a, b, texelDelta, blend, u_ScratchedAniso_scratchRotation,
+                               u_ScratchedAniso_scratchScaleSign);
 }
 #endif
 
@@ -162,8 +173,8 @@ MaterialInputs materialInputs(vec2 uv0, vec2 uv1)
 #endif
     vec2 delta = vec2(0.0);
 #if defined(HAS_SCRATCH_MAP) && defined(USE_SCRATCH_FARFIELD)
-    vec3 sigma;
-    delta = scratchStatistics(uv0, uv1, sigma);
+    FootprintStatistics footprint = scratchStatistics(uv0, uv1);
+    delta = clampDelta(footprint.mu);
 #elif defined(HAS_SCRATCH_MAP)
     delta = scratchDelta(uv0, uv1);
 #endif
@@ -182,7 +193,7 @@ MaterialInputs materialInputs(vec2 uv0, vec2 uv1)
 #endif
     MaterialInputs m = composeMaterial(baseColor, metallic, roughness, directionStrength, delta, emissive, occlusion);
 #if defined(HAS_SCRATCH_MAP) && defined(USE_SCRATCH_FARFIELD)
-    farFieldLobe(m.surface, sigma);   // once per fragment: every light and the environment see it
+    farFieldMixture(m.surface, footprint);   // once per fragment: every light and the environment see it
 #endif
     return m;
 }

@@ -24,6 +24,7 @@ void main()
     s.anisotropy = vec2(cos(r2.w), sin(r2.w));
     s.delta = r1.xy;
     s.farFieldScale = 1.0;
+    s.coreShare = 0.0;
     vec3 sigma = vec3(r1.zw, r2.x);
     float d = D_FarField(r0.xyz, s, sigma);
     farFieldLobe(s, sigma);
