@@ -126,6 +126,13 @@ void equalAreaFootprint(inout vec2 dx, inout vec2 dy)
     dy *= shrink;
 }
 
+// Spec eq. (F10): the moments are read with the footprint's axes times 1/√3. A trilinear lookup at
+// level k filters by a level-k texel (a box of 2^k base texels, variance 4^k/12 per axis) convolved
+// with the bilinear tent (half-width 2^k, variance 4^k/6): 4^k/4, three times the variance of the
+// pixel's own box of 2^k texels (4^k/12), which is what the footprint average integrates over;
+// axes shorter by √3 (level k − log₂√3) give the lookup the pixel box's variance.
+const float MOMENT_FOOTPRINT_SCALE = 0.57735026919;
+
 // The two parts of this fragment's footprint in (T, B); spec eq. (F10)–(F12). Magnified
 // (blend 0): the per-texel Δ of the scratch texture, exactly as scratchDelta of the per-texel
 // program, Σ = 0 and no core. Each texture is read only where its part of the blend is used
@@ -141,6 +148,8 @@ FootprintStatistics scratchStatistics(vec2 uv0, vec2 uv1)
     if (blend < 1.0) texelDelta = scratchDeltaGrad(uv, dx, dy);
     vec4 a = vec4(0.0), b = vec4(0.0);
     if (blend > 0.0) {
+        ex *= MOMENT_FOOTPRINT_SCALE;
+        ey *= MOMENT_FOOTPRINT_SCALE;
         a = sampleSlotGrad(u_ScratchedAniso_scratchMomentsA, uv, u_ScratchedAniso_scratchMirror, ex, ey);
         b = sampleSlotGrad(u_ScratchedAniso_scratchMomentsB, uv, u_ScratchedAniso_scratchMirror, ex, ey);
     }
