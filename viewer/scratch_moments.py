@@ -6,18 +6,18 @@ farfield.glsl) at S × S points of the texel's cell of the *bilinear reconstruct
 that the reference renderer's rays see, spec §6.5: for a map of independent texels it has about
 (2/3)² of the texels' variance, so texel moments would over-widen the lobe 2.25×), and averages
 their moments over the cell, split into the flat core (|Δ| ≤ FLAT_DELTA) and the rest (spec
-eq. (F11)). Two float32 RGBA textures carry the eight moments; the per-texel Δ of the magnified end
+eq. (F11)). Two float32 textures (RGBA and RG) carry the six moments; the per-texel Δ of the magnified end
 comes from the scratch texture itself, as in the per-texel program:
 
-- ``a`` = (w = E[f], E[fΔx], E[fΔy], E[(1−f)Δx]), f the flat indicator;
-- ``b`` = (E[(1−f)Δy], E[(1−f)Δx²], E[(1−f)Δy²], E[(1−f)ΔxΔy]).
+- ``a`` = (E[(1−f)Δx], E[(1−f)Δy], E[(1−f)Δx²], E[(1−f)Δy²]), f the flat indicator (RGBA);
+- ``b`` = (E[(1−f)ΔxΔy], w = E[f]) (RG).
 
 GL builds the mip chains by box filtering: moments average linearly, so every level holds the
 mean and second moment of Δ over its footprint (LEAN mapping, Olano & Baker 2010). No glTF
 property is involved: the statistics come from the scratch map and the material's ``scale``.
 
 Memory is bounded: maps up to :data:`MOMENT_MAX_SIZE` texels a side get the far field
-(2048² · 32 B · 4/3 = 171 MiB at the bound); larger maps fall back to mipmapped Δ
+(2048² · 24 B · 4/3 = 128 MiB at the bound); larger maps fall back to mipmapped Δ
 (programs.material_defines). This is the viewer's own implementation (float32, chunked); the
 float64 model of the same statistics is ``burnish.conformance.farfield.moments``.
 """
@@ -26,8 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Largest side of a scratch map that gets the far field: 2048² float32 RGBA × 2 with mip chains
-#: is 171 MiB; the loader accepts images up to 16384² (burnish.scene.images.MAX_IMAGE_SIZE).
+#: Largest side of a scratch map that gets the far field: 2048² float32 RGBA + RG with mip chains
+#: is 128 MiB; the loader accepts images up to 16384² (burnish.scene.images.MAX_IMAGE_SIZE).
 MOMENT_MAX_SIZE = 2048
 #: Spec eq. (19): scaled decoded vectors shorter than 0.5 are invalid texels (Δ = 0).
 SCRATCH_MIN_LENGTH2 = 0.25
@@ -116,8 +116,8 @@ def scratch_moments(texels: np.ndarray, bits: int, scale: float, repeat_s: bool 
 
     Returns
     -------
-    a : (H, W, 4) float32, (w, E[fΔx], E[fΔy], E[(1−f)Δx])
-    b : (H, W, 4) float32, (E[(1−f)Δy], E[(1−f)Δx²], E[(1−f)Δy²], E[(1−f)ΔxΔy])
+    a : (H, W, 4) float32, (E[(1−f)Δx], E[(1−f)Δy], E[(1−f)Δx²], E[(1−f)Δy²])
+    b : (H, W, 2) float32, (E[(1−f)ΔxΔy], w)
     """
     texels = np.asarray(texels)
     if texels.ndim == 2:
@@ -140,7 +140,7 @@ def scratch_moments(texels: np.ndarray, bits: int, scale: float, repeat_s: bool 
         x, y = unit_deltas(n[0], n[1], n[2], scale)                  # Δ at each reconstruction point
         flat = (x * x + y * y <= np.float32(FLAT_DELTA * FLAT_DELTA)).astype(np.float32)
         rx, ry = x - flat * x, y - flat * y                          # (1 − f) Δ
-        means = [_cell_mean(m, points) for m in (flat, flat * x, flat * y, rx, ry, rx * x, ry * y, rx * y)]
+        means = [_cell_mean(m, points) for m in (rx, ry, rx * x, ry * y, rx * y, flat)]
         a_rows.append(np.stack(means[:4], axis=-1))
         b_rows.append(np.stack(means[4:], axis=-1))
     return (np.ascontiguousarray(np.concatenate(a_rows), np.float32),

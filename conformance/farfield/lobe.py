@@ -157,19 +157,21 @@ def d_far_field(h, mu, sigma, distribution, params, rotation=0.0, mode="linear",
     return scale * value
 
 
-@quiet
-def d_far_field_mixture(h, core_share, core_delta, mu, sigma, distribution, params, rotation=0.0, mode="linear",
-                        energy_conserving=False):
-    """The two-part far field, eq. (F13): c · D'(h; Δ_core) + (1 − c) · D_far(h; μ, Σ).
 
-    The footprint's flat core (share c, mean Δ_core, spread ≤ FLAT_DELTA) keeps the material's own
-    lobe, only shifted; the rest is the widened lobe of :func:`d_far_field`. The split is exact
-    (the expectation is linear in the footprint's distribution); only the rest is approximated.
+@quiet
+def d_far_field_mixture(h, core_share, mu, sigma, distribution, params, rotation=0.0, mode="linear",
+                        energy_conserving=False):
+    """The two-part far field, eq. (F13): c · D(h) + (1 − c) · D_far(h; μ, Σ).
+
+    The footprint's flat core (share c, |Δ| ≤ FLAT_DELTA) keeps the material's own lobe, undeformed
+    (Δ = 0: the warp and the energy factor are the identity); the rest is the widened lobe of
+    :func:`d_far_field`. The split is exact (the expectation is linear in the footprint's
+    distribution of Δ); the core's Δ = 0 moves it by at most FLAT_DELTA, the rest is approximated.
 
     Parameters
     ----------
     h : (..., 3) float64
-    core_share : (...) float64 in [0, 1]; core_delta : (..., 2) float64
+    core_share : (...) float64 in [0, 1]
     mu, sigma : the rest's mean and covariance (:func:`.moments.footprint_statistics`)
     distribution, params, rotation, mode, energy_conserving : as :func:`d_far_field`
 
@@ -178,12 +180,12 @@ def d_far_field_mixture(h, core_share, core_delta, mu, sigma, distribution, para
     (...) float64; c = 0 is :func:`d_far_field`, and c = 0 with Σ = 0 the per-texel model.
     """
     _check(distribution)
-    h, core_share, core_delta = as_real(h, core_share, core_delta)
+    h, core_share = as_real(h, core_share)
     rest = d_far_field(h, mu, sigma, distribution, params, rotation, mode, energy_conserving)
     if mode == "none":
         return rest
     d = _DISTRIBUTIONS[distribution]
     params = as_real(params)
-    core = d_deformed(h, core_delta, lambda p: d(p, params[..., 0], params[..., 1]), mode, rotation,
-                      energy_conserving)
+    core = d_deformed(h, np.zeros(np.shape(h)[:-1] + (2,)), lambda p: d(p, params[..., 0], params[..., 1]), "none",
+                      rotation)
     return core_share * core + (1.0 - core_share) * rest

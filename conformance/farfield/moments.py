@@ -145,11 +145,12 @@ def transform_moments(mu, sigma, rotation=0.0, scale_sign=(1.0, 1.0)):
     return mu_t, np.stack((turned[..., 0, 0], turned[..., 1, 1], turned[..., 0, 1]), axis=-1)
 
 
+
 #: Spec eq. (F11): a point of the reconstruction with |Δ| ≤ FLAT_DELTA belongs to the footprint's
-#: flat core. 0.01 lies above the flat 8-bit texel (128, 128): Δ = (1, 1)/255, |Δ| = 0.0055, and
-#: below every scratch worth the name (the narrowest lobe of spec §3.2 that the far field serves,
-#: e = 10⁴, has σ = 0.01: a core spread of ≤ 0.01 shifts it by at most one σ, and the flat texels
-#: of real maps are far closer to 0 than that).
+#: flat core, which the far field renders with Δ = 0. 0.01 lies above the flat 8-bit texel
+#: (128, 128): Δ = (1, 1)/255, |Δ| = 0.0055, and far below the scratches (the ladder's map: 52 % of
+#: the texels at 0.0055, the rest mostly 0.1–0.9). Treating the core as Δ = 0 moves its lobe by at
+#: most FLAT_DELTA, one σ of the narrowest lobe the far field serves (AS e = 10⁴).
 FLAT_DELTA = 0.01
 
 
@@ -157,9 +158,10 @@ FLAT_DELTA = 0.01
 def mixture_moments(delta):
     """The moments of the two-part far field per point; spec eq. (F11).
 
-    The footprint's distribution of Δ is split into its flat core (|Δ| ≤ FLAT_DELTA) and the rest;
-    each keeps its own mass and moments, all of them linear in the points, so a box-filtered chain
-    of them (:func:`moment_mip_chain`) holds them over every footprint, exactly like (F1).
+    The footprint's distribution of Δ is split into its flat core (|Δ| ≤ FLAT_DELTA, indicator f)
+    and the rest; the core keeps only its mass, the rest its mass-weighted moments, all of them
+    linear in the points, so a box-filtered chain (:func:`moment_mip_chain`) holds them over every
+    footprint, exactly like (F1).
 
     Parameters
     ----------
@@ -167,9 +169,8 @@ def mixture_moments(delta):
 
     Returns
     -------
-    (..., 8) float64: (w, E[fΔx], E[fΔy], E[(1−f)Δx], E[(1−f)Δy], E[(1−f)Δx²], E[(1−f)Δy²],
-    E[(1−f)ΔxΔy]) with f the flat indicator and w = E[f]: the order of the viewer's two
-    textures (viewer/scratch_moments.py).
+    (..., 6) float64: (E[(1−f)Δx], E[(1−f)Δy], E[(1−f)Δx²], E[(1−f)Δy²], E[(1−f)ΔxΔy], w = E[f]),
+    the order of the viewer's two textures (viewer/scratch_moments.py).
     """
     delta = as_real(delta)
     finite = np.all(np.isfinite(delta), axis=-1, keepdims=True)
@@ -177,7 +178,7 @@ def mixture_moments(delta):
     x, y = delta[..., 0], delta[..., 1]
     flat = (x * x + y * y <= FLAT_DELTA * FLAT_DELTA).astype(np.float64)
     rest = 1.0 - flat
-    return np.stack((flat, flat * x, flat * y, rest * x, rest * y, rest * x * x, rest * y * y, rest * x * y), axis=-1)
+    return np.stack((rest * x, rest * y, rest * x * x, rest * y * y, rest * x * y, flat), axis=-1)
 
 
 #: Spec eq. (F12): a rest mass below this holds no point of the footprint (float32 filtering of
@@ -187,7 +188,7 @@ REST_MASS_MIN = 1e-6
 
 @quiet
 def footprint_statistics(moments, texel_delta, blend):
-    """The two parts of eq. (F12) at one footprint: core share, core Δ, rest μ and rest Σ.
+    """The two parts of eq. (F12) at one footprint: the core's share, the rest's μ and Σ.
 
     The blend b of eq. (F10) mixes the per-texel point mass at Δ_texel (weight 1 − b) with the
     footprint's two parts (weight b); the texel and the rest merge into one part by their first
@@ -195,42 +196,40 @@ def footprint_statistics(moments, texel_delta, blend):
 
     Parameters
     ----------
-    moments : (..., 8) float64, :func:`mixture_moments` filtered over the footprint, in the frame of
-        ``texel_delta`` (turned by eq. (21) as :func:`transform_moments` turns μ and Σ)
+    moments : (..., 6) float64, :func:`mixture_moments` filtered over the footprint, in the frame of
+        ``texel_delta`` (:func:`transform_mixture_moments`); non-finite moments give b = 0
     texel_delta : (..., 2) float64, the per-texel Δ of eq. (18)–(22)
     blend : (...) float64 in [0, 1]
 
     Returns
     -------
     core_share : (...) float64, c = b·w
-    core_delta : (..., 2) float64, E[fΔ]/w (0 where w = 0)
     mu : (..., 2) float64, the rest's mean
     sigma : (..., 3) float64, the rest's covariance (PSD, :func:`covariance`)
     """
     moments, texel_delta, blend = as_real(moments, texel_delta, blend)
-    share = np.clip(moments[..., 0], 0.0, 1.0)
-    core_share = blend * share
-    safe_share = np.where(share > 0.0, share, 1.0)
-    core_delta = np.where((share > 0.0)[..., None], moments[..., 1:3] / safe_share[..., None], 0.0)
+    finite = np.all(np.isfinite(moments), axis=-1)
+    moments = np.where(finite[..., None], moments, 0.0)
+    blend = np.where(finite, blend, 0.0)
+    core_share = blend * np.clip(moments[..., 5], 0.0, 1.0)
     keep = (1.0 - blend)[..., None]
     tx, ty = texel_delta[..., 0], texel_delta[..., 1]
-    first = keep * texel_delta + blend[..., None] * moments[..., 3:5]
-    second = keep * np.stack((tx * tx, ty * ty, tx * ty), axis=-1) + blend[..., None] * moments[..., 5:8]
+    first = keep * texel_delta + blend[..., None] * moments[..., 0:2]
+    second = keep * np.stack((tx * tx, ty * ty, tx * ty), axis=-1) + blend[..., None] * moments[..., 2:5]
     mass = 1.0 - core_share
     empty = mass <= REST_MASS_MIN
     safe_mass = np.where(empty, 1.0, mass)[..., None]
-    mu = np.where(empty[..., None], core_delta, first / safe_mass)
+    mu = np.where(empty[..., None], 0.0, first / safe_mass)
     sigma = np.where(empty[..., None], 0.0, covariance(mu, second / safe_mass))
-    return core_share, core_delta, mu, sigma
+    return core_share, mu, sigma
 
 
 def transform_mixture_moments(moments, rotation=0.0, scale_sign=(1.0, 1.0)):
-    """:func:`mixture_moments` turned by eq. (21) into (T, B): the masses stay, both first moments
-    turn with M and the rest's second moment with M · Mᵀ (as :func:`transform_moments`).
+    """:func:`mixture_moments` turned by eq. (21) into (T, B): the rest's first moment turns with M,
+    its second moment with M · Mᵀ (as :func:`transform_moments`), the core's mass stays.
 
-    moments : (..., 8) float64. Returns (..., 8) float64.
+    moments : (..., 6) float64. Returns (..., 6) float64.
     """
     moments = as_real(moments)
-    flat_first, _ = transform_moments(moments[..., 1:3], np.zeros(moments.shape[:-1] + (3,)), rotation, scale_sign)
-    rest_first, rest_second = transform_moments(moments[..., 3:5], moments[..., 5:8], rotation, scale_sign)
-    return np.concatenate((moments[..., :1], flat_first, rest_first, rest_second), axis=-1)
+    first, second = transform_moments(moments[..., 0:2], moments[..., 2:5], rotation, scale_sign)
+    return np.concatenate((first, second, moments[..., 5:6]), axis=-1)

@@ -1,8 +1,10 @@
 """The far-field model of the scratch map (burnish.conformance.farfield; spec §4.10), float64.
 
 Pinned values, Σ = 0 reducing to the per-texel model exactly, the PSD and non-finite guards,
-broadcasting, the moments' mip chain and texture-transform rule, and the approximation's error
-bound against the exact expectation over Gaussian Δ (itself checked by seeded Monte Carlo).
+broadcasting, the moments' mip chain and texture-transform rule, the approximation's error
+bound against the exact expectation over Gaussian Δ (itself checked by seeded Monte Carlo), and
+the two-part far field (flat core + widened rest, eq. (F11)–(F13)) against the exact expectation
+over a footprint whose Δ is half flat.
 """
 
 from __future__ import annotations
@@ -10,8 +12,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from burnish.conformance.farfield import (covariance, d_far_field, delta_moments, far_field_lobe, moment_mip_chain,
-                                          symmetric_eigen2, transform_moments)
+from burnish.conformance.farfield import (FLAT_DELTA, covariance, d_far_field, d_far_field_mixture, delta_moments,
+                                          far_field_lobe, footprint_statistics, mixture_moments, moment_mip_chain,
+                                          symmetric_eigen2, transform_mixture_moments, transform_moments)
 from burnish.conformance.model._common import rotate2
 from burnish.conformance.model.distributions import d_ashikhmin_shirley, d_ggx, d_ward
 from burnish.conformance.model.texels import rotate_delta
@@ -244,3 +247,90 @@ def test_exact_expectation_agrees_with_monte_carlo_over_delta():
                          "linear", rotation)
     mean, error = samples.mean(1), samples.std(1) / np.sqrt(samples.shape[1])
     assert np.all(np.abs(mean - want) <= 4.0 * error + 1e-12), f"MC {mean}, exact {want}, σ {error}"
+
+
+# --- the two-part far field (spec eq. (F11)–(F13)) ----------------------------------------------
+
+def _half_flat_deltas(rng, n=4000, share=0.5):
+    """Δ of a footprint like the ladder's map: ``share`` of the points flat (|Δ| ≤ 0.006, 8-bit
+    flat texels), the rest Gaussian scratches, μ = (0.2, 0.1), correlated."""
+    flat = rng.uniform(-0.004, 0.004, (int(n * share), 2))
+    s = np.array([[0.01, -0.006], [-0.006, 0.02]])
+    rest = np.array([0.2, 0.1]) + rng.standard_normal((n - len(flat), 2)) @ np.linalg.cholesky(s).T
+    return flat, rest
+
+
+def test_mixture_moments_recover_the_core_share_and_the_rest():
+    """Blend 1: the core's share is the flat points' share and μ, Σ are the sample mean and
+    covariance of the rest alone (float64 sums: 1e-12); the flat points' own small Δ is not in
+    the rest. Blend 0: exactly the per-texel point mass (c = 0, μ = Δ_texel, Σ = 0)."""
+    rng = np.random.default_rng(5)
+    flat, rest = _half_flat_deltas(rng)
+    assert np.all(np.linalg.norm(flat, axis=-1) <= FLAT_DELTA) and np.all(np.linalg.norm(rest, axis=-1) > FLAT_DELTA)
+    moments = mixture_moments(np.concatenate((flat, rest))).mean(0)
+    core, mu, sigma = footprint_statistics(moments, np.array([0.5, -0.3]), 1.0)
+    np.testing.assert_allclose(core, len(flat) / (len(flat) + len(rest)), atol=1e-12)
+    np.testing.assert_allclose(mu, rest.mean(0), atol=1e-12)
+    want = np.cov(rest.T, bias=True)
+    np.testing.assert_allclose(sigma, (want[0, 0], want[1, 1], want[0, 1]), atol=1e-12)
+    texel = np.array([0.5, -0.3])
+    core0, mu0, sigma0 = footprint_statistics(moments, texel, 0.0)
+    assert core0 == 0.0 and np.array_equal(mu0, texel) and np.array_equal(sigma0, np.zeros(3))
+    # Between: continuous in the blend, and the rest's mass never vanishes before b = 1.
+    cores = [footprint_statistics(moments, texel, b)[0] for b in np.linspace(0.0, 1.0, 11)]
+    assert np.all(np.diff(cores) > 0.0)
+
+
+def test_footprint_statistics_guards():
+    """A footprint of flat points only (w = 1) leaves no rest: μ = 0, Σ = 0, c = 1 (its lobe is
+    then the material's own); non-finite moments fall back to the per-texel point mass."""
+    moments = mixture_moments(np.zeros((10, 2))).mean(0)
+    core, mu, sigma = footprint_statistics(moments, np.array([0.1, 0.1]), 1.0)
+    assert core == 1.0 and np.array_equal(mu, np.zeros(2)) and np.array_equal(sigma, np.zeros(3))
+    bad = np.array([np.nan, 0.0, 0.0, 0.0, 0.0, 0.5])
+    core, mu, sigma = footprint_statistics(bad, np.array([0.1, 0.2]), 1.0)
+    assert core == 0.0 and np.array_equal(mu, (0.1, 0.2)) and np.array_equal(sigma, np.zeros(3))
+
+
+def test_transform_mixture_moments_matches_transforming_every_point():
+    rng = np.random.default_rng(6)
+    delta = np.concatenate(_half_flat_deltas(rng, 600))
+    for rotation, signs in ((0.7, (-1.0, 1.0)), (-2.1, (1.0, -1.0))):
+        got = transform_mixture_moments(mixture_moments(delta).mean(0), rotation, signs)
+        np.testing.assert_allclose(got, mixture_moments(rotate_delta(delta, rotation, signs)).mean(0), atol=1e-15)
+
+
+@pytest.mark.parametrize("distribution, params", [("ashikhmin-shirley", (1000.0, 200.0)), ("ward", (0.05, 0.1))],
+                         ids=["ashikhmin-shirley", "ward"])
+def test_two_part_far_field_against_the_exact_expectation_over_a_half_flat_footprint(distribution, params):
+    """Footprint: half the points at Δ = 0, half Gaussian scratches (μ = (0.2, 0.1), σ ≈ (0.1,
+    0.14), correlated), a lobe narrower than the spread (the ladder's e = (1000, 200)). The exact
+    expectation is w·D(h) + (1 − w)·E_rest (the latter by substitution, as the bound above; the same
+    to 4 digits at nq = 160). The two-part far field must stay within the rest's own Gaussian-lobe
+    error (relative L1 ≤ 0.2, measured 0.119 AS, 0.121 Ward), at most a third of the error of the
+    single widened lobe fitted to all points' moments (measured 0.72 AS, 0.67 Ward: it spreads the
+    flat half's bright core over the scratches' width), and hold the core's peak within 5 %
+    (measured +1.0 %; the single lobe: −80 %)."""
+    params = np.array(params)
+    rotation, share = 0.3, 0.5
+    mu = np.array([0.2, 0.1])
+    sigma_rest = np.array([0.01, 0.02, -0.006])
+    g = np.linspace(-0.55, 0.55, 41)
+    p = np.stack(np.meshgrid(g + 0.1, g + 0.05), -1).reshape(-1, 2)
+    p = p[np.linalg.norm(p, axis=-1) < 0.95]
+    h = np.column_stack((p, np.sqrt(1.0 - np.sum(p * p, 1))))
+    d = DISTRIBUTIONS[distribution]
+    core = d_deformed(h, np.zeros(2), lambda q: d(q, params[0], params[1]), "none", rotation)
+    want = share * core + (1.0 - share) * exact_expectation(p, mu, sigma_rest, distribution, params, rotation,
+                                                            span=0.35, nq=96)
+    got = d_far_field_mixture(h, share, mu, sigma_rest, distribution, params, rotation, "linear")
+    # The one-lobe far field of the same footprint: all points' mean and covariance.
+    mean_all = (1.0 - share) * mu
+    second_all = (1.0 - share) * (sigma_rest + np.array([mu[0] ** 2, mu[1] ** 2, mu[0] * mu[1]]))
+    one = d_far_field(h, mean_all, covariance(mean_all, second_all), distribution, params, rotation, "linear")
+    error = np.sum(np.abs(got - want)) / np.sum(want)
+    error_one = np.sum(np.abs(one - want)) / np.sum(want)
+    peak = np.argmax(want)
+    assert error <= 0.2, f"two-part relative L1 {error:.4f}"
+    assert error <= error_one / 3.0, f"two-part {error:.4f}, one lobe {error_one:.4f}"
+    assert abs(got[peak] / want[peak] - 1.0) <= 0.05, f"peak {got[peak]:.3f} against {want[peak]:.3f}"

@@ -103,46 +103,43 @@ const float REST_MASS_MIN = 1e-6;
 
 // The two parts of the footprint (spec eq. (F12)), in (T, B).
 struct FootprintStatistics {
-    float coreShare;   // c = b·w
-    vec2 coreDelta;    // E[fΔ]/w
+    float coreShare;   // c = b·w, the flat core (rendered with Δ = 0)
     vec2 mu;           // the rest's mean (the texel merged in by the blend b)
     vec3 sigma;        // the rest's covariance (Σxx, Σyy, Σxy), PSD
 };
 
-// Spec eq. (F12) from the filtered moment textures a = (w, E[fΔ], E[(1−f)Δx]), b = (E[(1−f)Δy],
-// E[(1−f)ΔΔᵀ]) (before eq. (21): turned here), the per-texel Δ (after eq. (21)) and the blend.
-// b = 0: exactly the per-texel point mass (c = 0, μ = Δ_texel, Σ = 0); non-finite moments give
-// that too.
-FootprintStatistics footprintStatistics(vec4 a, vec4 b, vec2 texelDelta, float blend, vec2 rotation, vec2 scaleSign)
+// Spec eq. (F12) from the filtered moment textures a = (E[(1−f)Δ], E[(1−f)Δx²], E[(1−f)Δy²]),
+// b = (E[(1−f)ΔxΔy], w) (before eq. (21): turned here), the per-texel Δ (after eq. (21)) and the
+// blend. b = 0: exactly the per-texel point mass (c = 0, μ = Δ_texel, Σ = 0); non-finite moments
+// give that too.
+FootprintStatistics footprintStatistics(vec4 a, vec2 b, vec2 texelDelta, float blend, vec2 rotation, vec2 scaleSign)
 {
     bool finite = !any(isnan(a)) && !any(isinf(a)) && !any(isnan(b)) && !any(isinf(b));
     blend = finite ? blend : 0.0;
-    float share = finite ? clamp(a.x, 0.0, 1.0) : 0.0;
     FootprintStatistics f;
-    f.coreShare = blend * share;
-    f.coreDelta = share > 0.0 ? rotateDelta(a.yz / share, rotation, scaleSign) : vec2(0.0);
-    vec2 restFirst = finite ? rotateDelta(vec2(a.w, b.x), rotation, scaleSign) : vec2(0.0);
-    vec3 restSecond = finite ? rotateCovariance(b.yzw, rotation, scaleSign) : vec3(0.0);
+    f.coreShare = finite ? blend * clamp(b.y, 0.0, 1.0) : 0.0;
+    vec2 restFirst = finite ? rotateDelta(a.xy, rotation, scaleSign) : vec2(0.0);
+    vec3 restSecond = finite ? rotateCovariance(vec3(a.zw, b.x), rotation, scaleSign) : vec3(0.0);
     float keep = 1.0 - blend;
     vec2 first = keep * texelDelta + blend * restFirst;
     vec3 second = keep * vec3(texelDelta * texelDelta, texelDelta.x * texelDelta.y) + blend * restSecond;
     float mass = 1.0 - f.coreShare;
     bool empty = mass <= REST_MASS_MIN;
-    f.mu = empty ? f.coreDelta : first / mass;
+    f.mu = empty ? vec2(0.0) : first / mass;
     f.sigma = empty ? vec3(0.0) : scratchCovariance(f.mu, second / mass);
     return f;
 }
 
-// The two-part far field written into s (spec eq. (F13)): the core keeps the material's lobe at
-// Δ_core, the rest is the widened lobe at μ with the mass scale times 1 − c.
+// The two-part far field written into s (spec eq. (F13)): the core keeps the material's lobe,
+// undeformed; the rest is the widened lobe at μ, its mass scale times 1 − c.
 void farFieldMixture(inout SurfaceParams s, FootprintStatistics f)
 {
     s.coreShare = f.coreShare;
-    s.coreDelta = clampDelta(f.coreDelta);
     s.coreAlpha = s.alpha;
     s.coreAnisotropy = s.anisotropy;
     s.delta = clampDelta(f.mu);
-    farFieldLobe(s, f.sigma);
+    // Σ = 0 leaves the lobe as it is (eq. (F7): φ = 0, P' = P, g = 1): skipped where magnified.
+    if (f.sigma != vec3(0.0)) farFieldLobe(s, f.sigma);
     s.farFieldScale *= 1.0 - f.coreShare;
 }
 

@@ -33,7 +33,6 @@ struct SurfaceParams {
     // The two-part far field (farfield.glsl, spec eq. (F12), (F13)); per texel: scale 1, share 0.
     float farFieldScale; // (1 − c) × the mass scale of the widened rest lobe, eq. (F8)
     float coreShare;     // c, the share of the footprint's flat core
-    vec2 coreDelta;      // the core's mean Δ in (T, B)
     vec2 coreAlpha;      // the material's own widths and rotation, which the core keeps
     vec2 coreAnisotropy;
 #endif
@@ -80,16 +79,11 @@ float D_NormalMapped(vec3 h, SurfaceParams s)
 #endif
 
 #if defined(USE_SCRATCH_FARFIELD) && (defined(DEFORMATION_LINEAR) || defined(DEFORMATION_SMOOTH))
-// The flat core of the two-part far field, spec eq. (F13): the material's own lobe, shifted by the
-// core's mean Δ through the compiled warp (× the energy factor when flagged).
+// The flat core of the two-part far field, spec eq. (F13): the material's own lobe at Δ = 0 (no
+// warp; the energy factor is 1 there).
 float D_FarFieldCore(vec3 h, SurfaceParams s)
 {
-    vec3 pz = unwarp(h, s.coreDelta);
-    float d = D_Distribution(unrotate2(pz.xy, s.coreAnisotropy), pz.z, s.coreAlpha);
-#if defined(ENERGY_CONSERVING)
-    d = d > 0.0 ? d * energyFactor(h, s.coreDelta, pz.xy) : 0.0;
-#endif
-    return d;
+    return D_Distribution(unrotate2(h.xy, s.coreAnisotropy), h.z * h.z, s.coreAlpha);
 }
 #endif
 

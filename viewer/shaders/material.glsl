@@ -60,8 +60,8 @@ uniform vec2 u_ScratchedAniso_scratchScaleSign;      // signs of KHR_texture_tra
 // with full mip chains, addressed like the scratch texture; moments of Δ before eq. (21), f the
 // flat-core indicator. Read only where the footprint is minified (blend > 0); the scratch texture
 // only where it is not fully (blend < 1).
-uniform sampler2D u_ScratchedAniso_scratchMomentsA;  // (w = E[f], E[fΔx], E[fΔy], E[(1−f)Δx])
-uniform sampler2D u_ScratchedAniso_scratchMomentsB;  // (E[(1−f)Δy], E[(1−f)Δx²], E[(1−f)Δy²], E[(1−f)ΔxΔy])
+uniform sampler2D u_ScratchedAniso_scratchMomentsA;  // (E[(1−f)Δx], E[(1−f)Δy], E[(1−f)Δx²], E[(1−f)Δy²])
+uniform sampler2D u_ScratchedAniso_scratchMomentsB;  // (E[(1−f)ΔxΔy], w = E[f]), RG
 uniform vec2 u_ScratchedAniso_scratchSize;           // base level of the scratch map, texels
 #include "farfield.glsl"
 #endif
@@ -146,13 +146,11 @@ FootprintStatistics scratchStatistics(vec2 uv0, vec2 uv1)
     float blend = farFieldBlend(ex * u_ScratchedAniso_scratchSize, ey * u_ScratchedAniso_scratchSize);
     vec2 texelDelta = vec2(0.0);
     if (blend < 1.0) texelDelta = scratchDeltaGrad(uv, dx, dy);
-    vec4 a = vec4(0.0), b = vec4(0.0);
-    if (blend > 0.0) {
-        ex *= MOMENT_FOOTPRINT_SCALE;
-        ey *= MOMENT_FOOTPRINT_SCALE;
-        a = sampleSlotGrad(u_ScratchedAniso_scratchMomentsA, uv, u_ScratchedAniso_scratchMirror, ex, ey);
-        b = sampleSlotGrad(u_ScratchedAniso_scratchMomentsB, uv, u_ScratchedAniso_scratchMirror, ex, ey);
-    }
+    if (!(blend > 0.0)) return FootprintStatistics(0.0, texelDelta, vec3(0.0));   // the per-texel model
+    ex *= MOMENT_FOOTPRINT_SCALE;
+    ey *= MOMENT_FOOTPRINT_SCALE;
+    vec4 a = sampleSlotGrad(u_ScratchedAniso_scratchMomentsA, uv, u_ScratchedAniso_scratchMirror, ex, ey);
+    vec2 b = sampleSlotGrad(u_ScratchedAniso_scratchMomentsB, uv, u_ScratchedAniso_scratchMirror, ex, ey).xy;
     return footprintStatistics(a, b, texelDelta, blend, u_ScratchedAniso_scratchRotation,
                                u_ScratchedAniso_scratchScaleSign);
 }

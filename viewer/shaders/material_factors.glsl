@@ -80,7 +80,6 @@ MaterialInputs composeMaterial(vec4 baseColor, float metallic, float roughness, 
 #if defined(USE_SCRATCH_FARFIELD)
     m.surface.farFieldScale = 1.0;   // material.glsl widens the lobe per fragment (farfield.glsl)
     m.surface.coreShare = 0.0;       // ... and adds the footprint's flat core
-    m.surface.coreDelta = vec2(0.0);
     m.surface.coreAlpha = m.surface.alpha;
     m.surface.coreAnisotropy = m.surface.anisotropy;
 #endif

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from burnish.conformance.farfield import covariance, d_far_field, delta_moments, far_field_lobe, moment_mip_chain
+from burnish.conformance.farfield import covariance, d_far_field, far_field_lobe, mixture_moments, moment_mip_chain
 from burnish.conformance.model.lookup import bilinear
 from burnish.conformance.model.texels import clamp_delta, decode_texel, delta_from_normal
 from burnish.scene.model import (CLAMP_TO_EDGE, REPEAT, Instance, Light, Material, Primitive, ScratchedAnisotropy,
@@ -111,9 +111,9 @@ def test_farfield_at_minification_is_duller_and_closer_to_the_footprint_average(
     assert err_far <= 0.5 * err_mip, message
 
 
-def _model_moments(texels, scale, points, wrap=REPEAT):
-    """Float64 moments of Δ over each texel's cell of the bilinear reconstruction (points² samples,
-    conformance.model.lookup.bilinear and texels), averaged per texel: (H, W, 5)."""
+def _model_deltas(texels, scale, points, wrap=REPEAT):
+    """Float64 Δ at points² points of each texel's cell of the bilinear reconstruction
+    (conformance.model.lookup.bilinear and texels): (H, points, W, points, 2)."""
     h, w = texels.shape[:2]
     offsets = (np.arange(points) + 0.5) / points
     u = (np.arange(w)[:, None] + offsets[None, :]).reshape(-1) / w
@@ -121,25 +121,38 @@ def _model_moments(texels, scale, points, wrap=REPEAT):
     uv = np.stack(np.meshgrid(u, v), -1)
     field = bilinear(texels.astype(np.float64), uv, wrap, wrap)
     delta = clamp_delta(delta_from_normal(decode_texel(field, 16), scale))
-    first, second = delta_moments(delta)
-    both = np.concatenate((first, second), -1)
-    return both.reshape(h, points, w, points, 5).mean(axis=(1, 3))
+    return delta.reshape(h, points, w, points, 2)
+
+
+def _flat_scratch_map(seed=3, size=24):
+    """random_scratch_map with half of its texels flat (Δ = 0): the ladder's maps are half flat."""
+    texels = random_scratch_map(seed=seed, size=size)
+    rng = np.random.default_rng(seed + 1)
+    flat = rng.random((size, size)) < 0.5
+    texels[flat] = (32768, 32768, 65535)
+    return texels
 
 
 @pytest.mark.parametrize("wrap", [REPEAT, CLAMP_TO_EDGE])
 def test_moment_textures_match_the_model(wrap):
     """viewer.scratch_moments (float32, chunked, 4 × 4 reconstruction points per texel) against
-    the float64 model of the same moments, for both edge rules; float32 rounding of values ≤ 1
-    (2e-6). The stored texel rides along unchanged (the per-texel Δ of the far-field program).
-    Also: the reconstruction's variance is below the texels' (independent texels)."""
-    texels = random_scratch_map(seed=3, size=24)
+    the float64 model's mixture_moments (spec eq. (F11)) of the same points, for both edge rules,
+    on a map with half its texels flat; float32 rounding of values ≤ 1 (2e-6). The flat core's
+    share lies well below the flat texels' half (measured 0.135: a flat texel beside a scratched
+    one lends most of its cell to the reconstruction's ramp), and the rest's variance is below
+    its texels' (independent texels)."""
+    texels = _flat_scratch_map()
     a, b = scratch_moments(texels, 16, SCRATCH_SCALE, wrap == REPEAT, wrap == REPEAT)
-    want = _model_moments(texels, SCRATCH_SCALE, 4, wrap)
-    np.testing.assert_allclose(a[..., :3], texels / 65535.0, rtol=1e-7)
-    np.testing.assert_allclose(np.concatenate((a[..., 3:], b), -1), want, atol=2e-6)
-    texel_delta = clamp_delta(delta_from_normal(decode_texel(texels, 16), SCRATCH_SCALE))
+    assert a.shape[-1] == 4 and b.shape[-1] == 2
+    want = mixture_moments(_model_deltas(texels, SCRATCH_SCALE, 4, wrap)).mean(axis=(1, 3))
+    np.testing.assert_allclose(np.concatenate((a, b), -1), want, atol=2e-6)
+    share = want[..., 5].mean()
+    assert 0.05 < share < 0.3, share
     top = moment_mip_chain(want)[-1][0, 0]
-    assert covariance(top[:2], top[2:])[0] < 0.8 * np.var(texel_delta[..., 0])
+    mass = 1.0 - top[5]
+    texel_delta = clamp_delta(delta_from_normal(decode_texel(texels, 16), SCRATCH_SCALE))
+    rest = texel_delta[np.any(texels[..., :2] != 32768, axis=-1)]
+    assert covariance(top[:2] / mass, top[2:5] / mass)[0] < 0.8 * np.var(rest[:, 0])
 
 
 def test_far_field_falls_back_to_mip_above_the_memory_bound():
