@@ -248,6 +248,53 @@ def test_farfield_glsl_matches_model_on_probes(ctx, programs, distribution, mode
     np.testing.assert_allclose(got[:, 3], scale, rtol=1e-5)
 
 
+@pytest.mark.parametrize("distribution", ["ashikhmin-shirley", "ggx"])
+@pytest.mark.parametrize("mode, ec", [("linear", False), ("smooth", True)], ids=["linear", "smooth-ec"])
+def test_farfield_mixture_glsl_matches_model_on_probes(ctx, programs, distribution, mode, ec):
+    """footprintStatistics and D_FarFieldMixture of farfield.glsl (spec eq. (F12), (F13)) against
+    the float64 model (transform_mixture_moments, footprint_statistics, d_far_field_mixture): the
+    footprint's moments of random half-flat Δ sets, random blends (0 and 1 among them), texture
+    rotations and mirrors. Bound: 2e-3 relative on D plus 1e-5 of the probes' peak (float32
+    moments: Σ = m₂/m − μ² loses ~1e-7 absolute, on precisions up to 2e3), 1e-5 on c, μ, Σ."""
+    from burnish.conformance.farfield import d_far_field_mixture, footprint_statistics, transform_mixture_moments
+
+    rng = np.random.default_rng(12)
+    n = 48
+    moments = np.empty((n, 6))
+    for i in range(n):
+        flat = rng.uniform(-0.004, 0.004, (rng.integers(0, 40), 2))
+        rest = rng.normal(rng.uniform(-0.2, 0.2, 2), rng.uniform(0.02, 0.2, 2), (rng.integers(1, 40), 2))
+        moments[i] = mixture_moments(np.concatenate((flat, rest))).mean(0)
+    blend = rng.uniform(0.0, 1.0, n)
+    blend[:4], blend[4:8] = 0.0, 1.0
+    texel = rng.uniform(-0.4, 0.4, (n, 2))
+    uv_rotation = rng.uniform(-np.pi, np.pi, n)
+    signs = np.where(rng.random((n, 2)) < 0.5, -1.0, 1.0)
+    theta = rng.uniform(-np.pi, np.pi, n)
+    params = (np.column_stack((rng.uniform(10.0, 2000.0, n), rng.uniform(10.0, 200.0, n)))
+              if distribution == "ashikhmin-shirley" else rng.uniform(0.03, 0.5, (n, 2)))
+    p = rng.normal(0.0, 0.2, (n, 2))
+    p *= np.minimum(1.0, 0.9 / np.linalg.norm(p, axis=1))[:, None]
+    h = np.column_stack((p, np.sqrt(1.0 - np.sum(p * p, 1))))
+    turned = np.stack([transform_mixture_moments(moments[i], uv_rotation[i], signs[i]) for i in range(n)])
+    core, mu, sigma = footprint_statistics(turned, texel, blend)
+    want = d_far_field_mixture(h, core, mu, sigma, distribution, params, theta, mode, ec)
+    rows = np.zeros((5, n, 4), np.float32)
+    rows[0, :, :3], rows[0, :, 3] = h, blend
+    rows[1] = moments[:, :4]
+    rows[2, :, :2], rows[2, :, 2:] = moments[:, 4:], texel
+    rows[3, :, :2], rows[3, :, 2], rows[3, :, 3] = params, theta, uv_rotation
+    rows[4, :, :2] = signs
+    defines = (DISTRIBUTION_DEFINES[distribution], "MATERIAL_SCRATCHED_ANISOTROPY", f"DEFORMATION_{mode.upper()}",
+               "USE_SCRATCH_FARFIELD") + (("ENERGY_CONSERVING",) if ec else ())
+    got = run_pass(ctx, programs, defines, rows, shader="farfield_mixture_probe.frag")
+    assert np.all(np.isfinite(got)), "non-finite far-field output"
+    np.testing.assert_allclose(got[:, 1], core, atol=1e-5)
+    np.testing.assert_allclose(got[:, 2], mu[:, 0], atol=1e-5)
+    np.testing.assert_allclose(got[:, 3], sigma[:, 0], atol=1e-5)
+    np.testing.assert_allclose(got[:, 0], want, rtol=2e-3, atol=1e-5 * want.max())
+
+
 def test_farfield_covariance_guard_in_model_and_shader_agree():
     """The PSD clamp of spec eq. (F3) on an indefinite second moment (rounding): the model's
     covariance keeps |Σxy| ≤ √(ΣxxΣyy) and Σ ≥ 0 — the shader's scratchCovariance has the same
