@@ -9,8 +9,8 @@ expectation, not the pixel pattern of the texels under each footprint.
 
 The cases live in ``conformance/cases/distance/``, outside the folder ``burnish conform`` reads,
 because no renderer claims the level yet: the reference viewer's far field (issue 15 item 2)
-does not meet the budget on them (conformance/tests/test_conform_distance.py records it with
-strict expected failures). Their references are stored with the others in conformance/references.
+passes the studio case but not the punctual one (conformance/tests/test_conform_distance.py
+records it with a strict expected failure). Their references are stored with the others in conformance/references.
 When the viewer passes them they move up into conformance/cases/ and ``distance`` joins the
 manifest's levels.
 

@@ -1,9 +1,10 @@
 """The cases at a distance (issue 15 item 4; conformance/runner/distance.py): valid budgets whose
 boxes tile the image, stored footprint-average references made at their stated ray count, and
 discrimination: mipmapped Δ (what every engine does today) and the planted far field without
-its covariance fail every case. The reference viewer's far field does not pass them yet; the
-strict expected failure below turns into an error the day it does, so the level can be claimed
-(move the cases up into conformance/cases/). GL tests need EGL (CI installs Mesa)."""
+its covariance fail every case, while the reference viewer's far field passes the studio case.
+It does not pass the punctual case yet; the strict expected failure below turns into an error
+the day it does, so the level can be claimed (move the cases up into conformance/cases/). GL
+tests need EGL (CI installs Mesa)."""
 
 import json
 
@@ -16,11 +17,13 @@ from burnish.conformance.runner.references import is_current, load_reference, re
 
 CASES = load_distance_cases()
 
-#: Measured when the far field of issue 15 item 2 (wip/h15-model b0b0464) was merged: boxes outside
-#: the budget, of 16, and the range of the box means' relative error (mipmapped Δ for comparison).
+#: Measured with the two-part far field (flat core + widened rest, spec §4.10 eq. (F11)–(F13)):
+#: boxes outside the budget, of 16, and the range of the box means' relative error (mipmapped Δ
+#: for comparison). The studio case passes (0 of 16, −16 % … +16 % within its Monte Carlo budget;
+#: mip: 16, −99 % … −40 %); the punctual one still fails where the light is seen in the lobe's
+#: tail (the left column: the rest's Gaussian is too wide there, spec §4.10 error term (c)).
 FAR_FIELD_NOT_YET = {
-    "minification-16to1-punctual": "far field: 13 of 16 boxes fail, −64 % … +158 % (mip: 15, −98 % … +78 %)",
-    "minification-8to1-studio-env-only": "far field: 12 of 16 boxes fail, −24 % … +72 % (mip: 16, −99 % … −40 %)",
+    "minification-16to1-punctual": "far field: 6 of 16 boxes fail, −8 % … +82 % (mip: 15, −98 % … +78 %)",
 }
 
 
