@@ -83,23 +83,14 @@ vec3 materialNormal(vec2 uv0, vec2 uv1)
 }
 #endif
 
-#if defined(HAS_SCRATCH_MAP)
-// The clamped perturbation Δ in (T, B) of spec eq. (18)–(22) of the scratch texture at uv with
-// the footprint dx, dy (GL's own level of detail: dFdx, dFdy of uv).
-vec2 scratchDeltaGrad(vec2 uv, vec2 dx, vec2 dy)
-{
-    vec3 n = decodeTexel(sampleSlotGrad(u_ScratchedAniso_scratchTexture, uv, u_ScratchedAniso_scratchMirror, dx, dy).rgb);
-    vec2 delta = deltaFromNormal(n, u_ScratchedAniso_scratchScale);
-    return clampDelta(rotateDelta(delta, u_ScratchedAniso_scratchRotation, u_ScratchedAniso_scratchScaleSign));
-}
-#endif
-
 #if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)
-// The clamped perturbation Δ in (T, B) at this fragment.
+// The clamped perturbation Δ in (T, B) of spec eq. (18)–(22) at this fragment.
 vec2 scratchDelta(vec2 uv0, vec2 uv1)
 {
     vec2 uv = slotUV(uv0, uv1, u_ScratchedAniso_scratchTexCoord, u_ScratchedAniso_scratchUVTransform);
-    return scratchDeltaGrad(uv, dFdx(uv), dFdy(uv));
+    vec3 n = decodeTexel(sampleSlot(u_ScratchedAniso_scratchTexture, uv, u_ScratchedAniso_scratchMirror).rgb);
+    vec2 delta = deltaFromNormal(n, u_ScratchedAniso_scratchScale);
+    return clampDelta(rotateDelta(delta, u_ScratchedAniso_scratchRotation, u_ScratchedAniso_scratchScaleSign));
 }
 #endif
 
@@ -136,7 +127,8 @@ const float MOMENT_FOOTPRINT_SCALE = 0.57735026919;
 // The two parts of this fragment's footprint in (T, B); spec eq. (F10)–(F12). Magnified
 // (blend 0): the per-texel Δ of the scratch texture, exactly as scratchDelta of the per-texel
 // program, Σ = 0 and no core. Each texture is read only where its part of the blend is used
-// (explicit derivatives: the branches may differ between the fragments of a quad).
+// (explicit derivatives: the branches may differ between the fragments of a quad; a GPU skips
+// the untaken fetches, llvmpipe runs both sides under a mask).
 FootprintStatistics scratchStatistics(vec2 uv0, vec2 uv1)
 {
     vec2 uv = slotUV(uv0, uv1, u_ScratchedAniso_scratchTexCoord, u_ScratchedAniso_scratchUVTransform);
@@ -145,7 +137,12 @@ FootprintStatistics scratchStatistics(vec2 uv0, vec2 uv1)
     equalAreaFootprint(ex, ey);
     float blend = farFieldBlend(ex * u_ScratchedAniso_scratchSize, ey * u_ScratchedAniso_scratchSize);
     vec2 texelDelta = vec2(0.0);
-    if (blend < 1.0) texelDelta = scratchDeltaGrad(uv, dx, dy);
+    if (blend < 1.0) {   // scratchDelta of the per-texel program, with the derivatives taken above
+        vec3 texel = decodeTexel(sampleSlotGrad(u_ScratchedAniso_scratchTexture, uv, u_ScratchedAniso_scratchMirror,
+                                                dx, dy).rgb);
+        texelDelta = clampDelta(rotateDelta(deltaFromNormal(texel, u_ScratchedAniso_scratchScale),
+                                            u_ScratchedAniso_scratchRotation, u_ScratchedAniso_scratchScaleSign));
+    }
     if (!(blend > 0.0)) return FootprintStatistics(0.0, texelDelta, vec3(0.0));   // the per-texel model
     ex *= MOMENT_FOOTPRINT_SCALE;
     ey *= MOMENT_FOOTPRINT_SCALE;
