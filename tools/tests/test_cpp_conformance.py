@@ -9,8 +9,8 @@ engine: ``burnish conform list --json`` → ``burnish-cpp-render MANIFEST DIR`` 
   fail, so the route test cannot pass vacuously.
 - Environment level, a subset (the whole level takes ~6 CPU minutes at the renderer's default
   samples, too much for CI; tools/cpp/README.md gives the full run): the white furnace, the
-  outdoor map turned by 60° behind a Δ near its clamp, and the studio map with the three
-  distributions under lights. A planted bug in the renderer's input (the manifest's environment
+  outdoor map turned by 60° behind a Δ near its clamp, the studio map with the three
+  distributions under lights, and a black dielectric at grazing view under the outdoor map. A planted bug in the renderer's input (the manifest's environment
   rotation negated, a misread of spec §6.4 item 5) must fail the outdoor case.
 
 ``scripts/dev.sh test`` builds the C++ code before pytest runs; when the binary is missing (pytest
@@ -47,8 +47,10 @@ def _burnish(*argv: str) -> subprocess.CompletedProcess:
 
 
 #: Environment cases the test renders (cheap ones that together use the three maps, rotation,
-#: lights on and off, and the three distributions); ~30 CPU seconds at the default samples.
-ENVIRONMENT_SUBSET = ("energy-furnace-white", "hard-delta-near-clamp-outdoor-env-only", "distributions-matched-studio")
+#: lights on and off, the three distributions, and a dark dielectric whose diffuse term, through
+#: the cosine strategy, carries most of the pixel); ~40 CPU seconds at the default samples.
+ENVIRONMENT_SUBSET = ("energy-furnace-white", "hard-delta-near-clamp-outdoor-env-only", "distributions-matched-studio",
+                      "black-dielectric-grazing-outdoor-env-only")
 #: The subset's case whose environment is turned (rotationDegrees 60): negating the rotation must fail it.
 ROTATED = "hard-delta-near-clamp-outdoor-env-only"
 
