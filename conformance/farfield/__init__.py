@@ -7,7 +7,10 @@ average of D(T⁻¹(h; Δ)) over the Δ of those texels; mipmapping the encoded 
 per mip level (:mod:`.moments`, as LEAN mapping keeps those of normal slopes) and evaluates the
 expectation E_Δ[D(T⁻¹(h; Δ))] for Δ ~ N(μ, Σ) in closed form (:mod:`.lobe`): the distribution of
 the same family, widened by Σ (Toksvig's idea, exact for Gaussian lobes), then shifted by μ through
-the spec's own warp, so that Σ = 0 is exactly the per-texel deformation.
+the spec's own warp, so that Σ = 0 is exactly the per-texel deformation. A real map is mostly flat,
+so the footprint is split first (:func:`.moments.mixture_moments`, spec eq. (F11)–(F13)): its flat
+core (|Δ| ≤ FLAT_DELTA) keeps the material's own lobe, only the rest is widened
+(:func:`.lobe.d_far_field_mixture`).
 
 This package lives apart from ``conformance/model`` on purpose: the stored references carry a
 hash of that folder, and nothing here changes the normative pixel. The viewer's GLSL twin is

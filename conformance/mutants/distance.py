@@ -1,8 +1,9 @@
 """The planted bug of the cases at a distance (issue 15 item 4; conformance/runner/distance.py).
 
 ``farfield-without-covariance``: the far field's footprint covariance of Δ forced to Σ = 0
-(viewer/shaders/farfield.glsl ``scratchCovariance``, spec eq. (F3)), so the lobe is only
-shifted by the footprint's mean Δ and never widened: at a distance it renders like mipmapped Δ.
+(viewer/shaders/farfield.glsl ``scratchCovariance``, spec eq. (F3), (F12)), so the scratches'
+lobe is only shifted by their mean Δ and never widened: at a distance the footprint renders as
+two narrow lobes (the flat core's and the scratches' mean), nearly mipmapped Δ's one.
 It changes nothing where the footprint holds one texel, so no case of conformance/cases/
 can see it; it is kept out of :data:`burnish.conformance.mutants.MUTANTS` (whose every member
 must fail one of those) and proven against the distance cases instead

@@ -1,7 +1,7 @@
 // The far-field model of the scratch map (optional technique, spec §4.10): the footprint's Δ is
-// split into its flat core (share c, mean Δ_core) and the rest (μ, Σ); the core keeps the
-// material's lobe, the rest folds Σ into a widened lobe: E_Δ[D(T⁻¹(h; Δ))] ≈
-// c D(T⁻¹(h; Δ_core)) + (1 − c) D_{widened}(T⁻¹(h; μ)). The float64 twin is conformance/farfield
+// split into its flat core (share c, |Δ| ≤ 0.01) and the rest (μ, Σ); the core keeps the
+// material's lobe at Δ = 0, the rest folds Σ into a widened lobe: E_Δ[D(T⁻¹(h; Δ))] ≈
+// c D(h) + (1 − c) D_{widened}(T⁻¹(h; μ)). The float64 twin is conformance/farfield
 // (same names: covariance ↔ scratchCovariance, footprint_statistics ↔ footprintStatistics,
 // far_field_lobe ↔ farFieldLobe, d_far_field ↔ D_FarField, d_far_field_mixture ↔
 // D_FarFieldMixture). No uniforms; compiled only with USE_SCRATCH_FARFIELD, after lobe.glsl
