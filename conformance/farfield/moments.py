@@ -143,3 +143,93 @@ def transform_moments(mu, sigma, rotation=0.0, scale_sign=(1.0, 1.0)):
     big = np.stack((np.stack((sigma[..., 0], sigma[..., 2]), -1), np.stack((sigma[..., 2], sigma[..., 1]), -1)), -2)
     turned = m @ big @ m.T
     return mu_t, np.stack((turned[..., 0, 0], turned[..., 1, 1], turned[..., 0, 1]), axis=-1)
+
+
+
+#: Spec eq. (F11): a point of the reconstruction with |Δ| ≤ FLAT_DELTA belongs to the footprint's
+#: flat core, which the far field renders with Δ = 0. 0.01 lies above the flat 8-bit texel
+#: (128, 128): Δ = (1, 1)/255, |Δ| = 0.0055, and far below the scratches (the ladder's map: 52 % of
+#: the texels at 0.0055, the rest mostly 0.1–0.9). Treating the core as Δ = 0 moves its lobe by at
+#: most FLAT_DELTA, one σ of the narrowest lobe the far field serves (AS e = 10⁴).
+FLAT_DELTA = 0.01
+
+
+@quiet
+def mixture_moments(delta):
+    """The moments of the two-part far field per point; spec eq. (F11).
+
+    The footprint's distribution of Δ is split into its flat core (|Δ| ≤ FLAT_DELTA, indicator f)
+    and the rest; the core keeps only its mass, the rest its mass-weighted moments, all of them
+    linear in the points, so a box-filtered chain (:func:`moment_mip_chain`) holds them over every
+    footprint, exactly like (F1).
+
+    Parameters
+    ----------
+    delta : (..., 2) float64, Δ at points of the reconstruction (non-finite: Δ = 0, as eq. (19))
+
+    Returns
+    -------
+    (..., 6) float64: (E[(1−f)Δx], E[(1−f)Δy], E[(1−f)Δx²], E[(1−f)Δy²], E[(1−f)ΔxΔy], w = E[f]),
+    the order of the viewer's two textures (viewer/scratch_moments.py).
+    """
+    delta = as_real(delta)
+    finite = np.all(np.isfinite(delta), axis=-1, keepdims=True)
+    delta = np.where(finite, delta, 0.0)
+    x, y = delta[..., 0], delta[..., 1]
+    flat = (x * x + y * y <= FLAT_DELTA * FLAT_DELTA).astype(np.float64)
+    rest = 1.0 - flat
+    return np.stack((rest * x, rest * y, rest * x * x, rest * y * y, rest * x * y, flat), axis=-1)
+
+
+#: Spec eq. (F12): a rest mass below this holds no point of the footprint (float32 filtering of
+#: masses that are exactly 1 leaves 1 − w ≈ 1e-7); its lobe is then the core's, unwidened.
+REST_MASS_MIN = 1e-6
+
+
+@quiet
+def footprint_statistics(moments, texel_delta, blend):
+    """The two parts of eq. (F12) at one footprint: the core's share, the rest's μ and Σ.
+
+    The blend b of eq. (F10) mixes the per-texel point mass at Δ_texel (weight 1 − b) with the
+    footprint's two parts (weight b); the texel and the rest merge into one part by their first
+    two moments, so b = 0 is exactly the per-texel model and b = 1 the footprint's two parts.
+
+    Parameters
+    ----------
+    moments : (..., 6) float64, :func:`mixture_moments` filtered over the footprint, in the frame of
+        ``texel_delta`` (:func:`transform_mixture_moments`); non-finite moments give b = 0
+    texel_delta : (..., 2) float64, the per-texel Δ of eq. (18)–(22)
+    blend : (...) float64 in [0, 1]
+
+    Returns
+    -------
+    core_share : (...) float64, c = b·w
+    mu : (..., 2) float64, the rest's mean
+    sigma : (..., 3) float64, the rest's covariance (PSD, :func:`covariance`)
+    """
+    moments, texel_delta, blend = as_real(moments, texel_delta, blend)
+    finite = np.all(np.isfinite(moments), axis=-1)
+    moments = np.where(finite[..., None], moments, 0.0)
+    blend = np.where(finite, blend, 0.0)
+    core_share = blend * np.clip(moments[..., 5], 0.0, 1.0)
+    keep = (1.0 - blend)[..., None]
+    tx, ty = texel_delta[..., 0], texel_delta[..., 1]
+    first = keep * texel_delta + blend[..., None] * moments[..., 0:2]
+    second = keep * np.stack((tx * tx, ty * ty, tx * ty), axis=-1) + blend[..., None] * moments[..., 2:5]
+    mass = 1.0 - core_share
+    empty = mass <= REST_MASS_MIN
+    safe_mass = np.where(empty, 1.0, mass)[..., None]
+    mu = np.where(empty[..., None], 0.0, first / safe_mass)
+    sigma = np.where(empty[..., None], 0.0, covariance(mu, second / safe_mass))
+    return core_share, mu, sigma
+
+
+def transform_mixture_moments(moments, rotation=0.0, scale_sign=(1.0, 1.0)):
+    """:func:`mixture_moments` turned by eq. (21) into (T, B): the rest's first moment turns with M,
+    its second moment with M · Mᵀ (as :func:`transform_moments`), the core's mass stays.
+
+    moments : (..., 6) float64. Returns (..., 6) float64.
+    """
+    moments = as_real(moments)
+    first, second = transform_moments(moments[..., 0:2], moments[..., 2:5], rotation, scale_sign)
+    return np.concatenate((first, second, moments[..., 5:6]), axis=-1)
