@@ -2,12 +2,23 @@
 
 Interleaved draws of one scene at each filter, wall clock around ``Renderer.draw`` plus
 ``ctx.finish()`` (GL timer queries are useless on llvmpipe, DESIGN §8), median per filter after
-one warm-up draw each (shader compile, moment textures). Prints one line per filter.
+one warm-up draw each (shader compile, moment textures), with the process CPU time beside it
+(llvmpipe's threads are the process's: other jobs on the machine inflate the wall clock, not it).
+
+``--parts`` adds the far field with one part taken out at a time (text substitutions in a
+temporary copy of ``viewer/shaders``, as the conformance mutants do; the viewer's files are not
+touched), and the per-texel program with the far field's two moment lookups added: what each
+part costs, and the floor that any far field reading these six moments pays on this renderer.
+The ablated programs render wrong images; they are timings only.
+
+``--branch-probe`` times a small shader on this GL: whether an ``if`` whose condition is false
+for every fragment (uniform or not) is skipped, and whether a loop is left early.
 
 Examples
 --------
     LP_NUM_THREADS=2 python -m burnish.viewer.farfield_bench samples/fig12-scratched-plate-point-light.gltf --size 512 --runs 15
-    LP_NUM_THREADS=2 python -m burnish.viewer.farfield_bench samples/minification-ladder.gltf --camera 5 --size 256
+    LP_NUM_THREADS=2 python -m burnish.viewer.farfield_bench samples/minification-ladder.gltf --camera 5 --size 256 --parts
+    LP_NUM_THREADS=2 python -m burnish.viewer.farfield_bench --branch-probe
 
 (the ladder's camera N shows 2^N texels per pixel at 64²: camera 5 at 256² is 8 : 1, fully in the
 far field; camera 3 at 512² is 1 : 1, where the far field renders the per-texel model)
@@ -16,29 +27,137 @@ far field; camera 3 at 512² is 1 : 1, where the far field renders the per-texel
 from __future__ import annotations
 
 import argparse
+import shutil
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 FILTERS = ("mip", "farfield", "base")
 
+_MOMENT_LOOKUPS = ("    vec4 a = sampleSlotGrad(u_ScratchedAniso_scratchMomentsA, uv, u_ScratchedAniso_scratchMirror, ex, ey);\n"
+                   "    vec2 b = sampleSlotGrad(u_ScratchedAniso_scratchMomentsB, uv, u_ScratchedAniso_scratchMirror, ex, ey).xy;\n")
+
+#: name → (scratch filter, substitutions (shader file, exact text, replacement), what it measures).
+#: Stand-ins keep their inputs live (a constant would let the compiler fold the far field away).
+PARTS = {
+    "no core lobe": ("farfield", (("lobe.glsl", "    if (s.coreShare > 0.0) d += s.coreShare * D_FarFieldCore(h, s);\n", ""),),
+                     "the flat core's lobe per light (eq. (F13))"),
+    "no widening": ("farfield", (("farfield.glsl", "    if (f.sigma != vec3(0.0)) farFieldLobe(s, f.sigma);\n", ""),),
+                    "the widened lobe's parameters (eq. (F5)–(F8))"),
+    "no statistics": ("farfield", (("material.glsl", "    return footprintStatistics(a, b, texelDelta, blend,",
+                                    "    return FootprintStatistics(blend * b.y, texelDelta + a.xy, vec3(a.zw, b.x));\n"
+                                    "    return footprintStatistics(a, b, texelDelta, blend,"),),
+                      "eq. (F12) from the filtered moments"),
+    "no scratch lookup": ("farfield", (("material.glsl", "    if (blend < 1.0) {   // scratchDelta", "    if (false) {   // scratchDelta"),),
+                          "the per-texel lookup (exact where b = 1, from 2 texels per pixel on)"),
+    "no moment lookups": ("farfield", (("material.glsl", _MOMENT_LOOKUPS,
+                                        "    vec4 a = vec4(0.01 * fract(7.0 * uv), 0.01 + ex.x, 0.01 + ey.y);\n"
+                                        "    vec2 b = vec2(0.001 * ex.y, fract(3.0 * uv.x));\n"),),
+                          "the two trilinear float32 lookups"),
+    "mip + moment lookups": ("mip", (
+        ("material.glsl", "#if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)\n// The clamped",
+         "#if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)\n"
+         "uniform sampler2D u_ScratchedAniso_scratchMomentsA;\nuniform sampler2D u_ScratchedAniso_scratchMomentsB;\n"
+         "#endif\n#if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)\n// The clamped"),
+        ("material.glsl", "    vec2 delta = deltaFromNormal(n, u_ScratchedAniso_scratchScale);\n",
+         "    vec2 delta = deltaFromNormal(n, u_ScratchedAniso_scratchScale);\n"
+         "    vec2 ex = 0.577 * dFdx(uv), ey = 0.577 * dFdy(uv);\n" + _MOMENT_LOOKUPS +
+         "    delta += 1e-20 * (a.xy + a.zw + b);\n")),
+        "the per-texel program plus the far field's two lookups, nothing else: the lookups' floor"),
+}
+
+
+def _patched_shaders(folder: Path, substitutions) -> Path:
+    from .programs import SHADER_DIR
+
+    target = folder / "shaders"
+    shutil.copytree(SHADER_DIR, target)
+    for name, old, new in substitutions:
+        path = target / name
+        text = path.read_text()
+        if text.count(old) != 1:
+            raise RuntimeError(f"farfield_bench --parts: {name} contains {old!r} {text.count(old)} times, not "
+                               "once; update PARTS to the current shader")
+        path.write_text(text.replace(old, new))
+    return target
+
+
+def _branch_probe(size: int, runs: int) -> None:
+    """Time `if (c) heavy()` for conditions false everywhere, true everywhere and coherent halves."""
+    from .renderer import headless_context
+
+    ctx = headless_context()
+    vertex = "#version 410 core\nin vec2 p; void main() { gl_Position = vec4(p, 0.0, 1.0); }"
+    fragment = """#version 410 core
+uniform int u_mode; uniform float u_k; out vec4 o;
+void main() {
+    vec2 f = gl_FragCoord.xy;
+    bool c = u_mode == 1 || (u_mode == 2 && f.x < SIZE / 2.0) || (u_mode == 3 && mod(floor(f.x), 2.0) == 0.0);
+    float r = 0.0;
+    if (c && u_mode < 4) {                     // straight-line work (the compiler unrolls the loop)
+        for (int i = 0; i < 24; ++i) r += exp(sin(f.x * 0.01 + float(i) * u_k)) * log(2.0 + cos(r));
+    }
+    for (int i = 0; i < (u_mode < 4 ? 0 : 24); ++i) {   // a loop the compiler keeps (uniform bound)
+        r += exp(sin(f.x * 0.01 + float(i) * u_k)) * log(2.0 + cos(r));
+        if (u_mode == 5) break;                // every fragment leaves after one pass
+    }
+    o = vec4(r, 0.0, 0.0, 1.0);
+}""".replace("SIZE", f"{float(size)}")
+    program = ctx.program(vertex_shader=vertex, fragment_shader=fragment)
+    buffer = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], "f4").tobytes())
+    vao = ctx.vertex_array(program, [(buffer, "2f", "p")])
+    fbo = ctx.simple_framebuffer((size, size), components=4, dtype="f4")
+    fbo.use()
+    program["u_k"].value = 0.37
+    modes = ("if: false everywhere", "if: true everywhere", "if: true in the left half",
+             "if: true in alternate columns", "loop: 24 passes", "loop: left after 1 pass")
+    times = {m: [] for m in range(len(modes))}
+    for _ in range(runs + 1):
+        for m in times:
+            program["u_mode"].value = m
+            start = time.perf_counter()
+            vao.render()
+            ctx.finish()
+            times[m].append(time.perf_counter() - start)
+    print(f"branch probe ({ctx.info['GL_RENDERER']}, {size}², median of {runs}):")
+    for m, label in enumerate(modes):
+        print(f"  {label:32s} {np.median(times[m][1:]) * 1e3:8.1f} ms")
+    for resource in (vao, buffer, program, fbo):
+        resource.release()
+
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter,
-                                     epilog="example:\n  LP_NUM_THREADS=2 python -m burnish.viewer.farfield_bench "
-                                            "samples/fig12-scratched-plate-point-light.gltf --size 512 --runs 15")
-    parser.add_argument("asset", help="a glTF or USD scene with a scratched material")
+                                     epilog="examples:\n  LP_NUM_THREADS=2 python -m burnish.viewer.farfield_bench "
+                                            "samples/fig12-scratched-plate-point-light.gltf --size 512 --runs 15\n"
+                                            "  LP_NUM_THREADS=2 python -m burnish.viewer.farfield_bench "
+                                            "samples/minification-ladder.gltf --camera 5 --size 256 --parts\n"
+                                            "  LP_NUM_THREADS=2 python -m burnish.viewer.farfield_bench --branch-probe")
+    parser.add_argument("asset", nargs="?", help="a glTF or USD scene with a scratched material")
     parser.add_argument("--size", type=int, default=512, help="square image side in pixels (default 512)")
     parser.add_argument("--runs", type=int, default=15, help="timed draws per filter (default 15)")
     parser.add_argument("--camera", type=int, default=None, metavar="N", help="the asset's camera N (default 0)")
     parser.add_argument("--orbit", type=float, nargs=3, default=None, metavar=("YAW", "PITCH", "DIST"),
                         help="camera orbiting the scene's centre (degrees, degrees, metres)")
+    parser.add_argument("--parts", action="store_true",
+                        help="also time the far field with one part taken out at a time (timings only)")
+    parser.add_argument("--branch-probe", action="store_true",
+                        help="time a small shader: does this GL skip an if that no fragment takes?")
     args = parser.parse_args(argv)
+    if args.branch_probe:
+        _branch_probe(args.size, args.runs)
+        if args.asset is None:
+            return 0
+    if args.asset is None:
+        parser.error("an asset is required (or --branch-probe alone)")
 
     from burnish.scene.loading import load_any
 
     from .camera import choose_view, headlight
+    from .programs import ProgramCache
     from .renderer import Renderer, RenderSettings, headless_context
 
     scene = load_any(args.asset)
@@ -46,27 +165,40 @@ def main(argv=None) -> int:
     if not scene.lights:
         scene.lights.append(headlight(view))
     ctx = headless_context()
-    renderer = Renderer(ctx, scene)
-    settings = {f: RenderSettings(args.size, args.size, use_environment=False, scratch_filter=f) for f in FILTERS}
-    times = {f: [] for f in FILTERS}
-    try:
-        for f in FILTERS:                      # warm-up: compile, upload, build the moment textures
-            renderer.draw(view, settings[f])
-            ctx.finish()
-        for _ in range(args.runs):
-            for f in FILTERS:
-                start = time.perf_counter()
-                renderer.draw(view, settings[f])
+    rows = [(f, f, None) for f in FILTERS]                # (label, scratch filter, renderer or None)
+    with tempfile.TemporaryDirectory(prefix="burnish-farfield-bench-") as tmp:
+        renderers = {None: Renderer(ctx, scene)}
+        if args.parts:
+            for k, (name, (scratch_filter, substitutions, _)) in enumerate(PARTS.items()):
+                shaders = _patched_shaders(Path(tmp) / str(k), substitutions)
+                renderers[name] = Renderer(ctx, scene, programs=ProgramCache(ctx, search_dirs=(shaders,)))
+                rows.append((name, scratch_filter, name))
+        settings = {f: RenderSettings(args.size, args.size, use_environment=False, scratch_filter=f) for f in FILTERS}
+        wall = {label: [] for label, _, _ in rows}
+        cpu = {label: [] for label, _, _ in rows}
+        try:
+            for _, f, r in rows:                       # warm-up: compile, upload, build the moment textures
+                renderers[r].draw(view, settings[f])
                 ctx.finish()
-                times[f].append(time.perf_counter() - start)
-    finally:
-        renderer.release()
-    reference = float(np.median(times["mip"]))
-    for f in FILTERS:
-        median = float(np.median(times[f]))
-        low = min(times[f]) / min(times["mip"]) - 1.0
-        print(f"{f:9s} median {median * 1e3:8.1f} ms  ({median / reference - 1.0:+.1%} against mip, "
-              f"{args.runs} interleaved runs, {args.size}², min {min(times[f]) * 1e3:.1f} ms: {low:+.1%})")
+            for _ in range(args.runs):
+                for label, f, r in rows:
+                    start, start_cpu = time.perf_counter(), time.process_time()
+                    renderers[r].draw(view, settings[f])
+                    ctx.finish()
+                    wall[label].append(time.perf_counter() - start)
+                    cpu[label].append(time.process_time() - start_cpu)
+        finally:
+            for renderer in renderers.values():
+                renderer.release()
+    reference, reference_cpu = float(np.median(wall["mip"])), float(np.median(cpu["mip"]))
+    for label, _, _ in rows:
+        median, median_cpu = float(np.median(wall[label])), float(np.median(cpu[label]))
+        low = min(wall[label]) / min(wall["mip"]) - 1.0
+        print(f"{label:21s} median {median * 1e3:8.1f} ms  ({median / reference - 1.0:+.1%} against mip; CPU "
+              f"{median_cpu * 1e3:.1f} ms, {median_cpu / reference_cpu - 1.0:+.1%}; min {min(wall[label]) * 1e3:.1f} ms: "
+              f"{low:+.1%}; {args.runs} interleaved runs, {args.size}²)")
+    if args.parts:
+        print("\n".join(f"  {name}: {what}" for name, (_, _, what) in PARTS.items()))
     return 0
 
 
