@@ -85,7 +85,10 @@ def _patched_shaders(folder: Path, substitutions) -> Path:
 
 
 def _branch_probe(size: int, runs: int) -> None:
-    """Time `if (c) heavy()` for conditions false everywhere, true everywhere and coherent halves."""
+    """Time `if (c) work` for c false everywhere (per fragment, or from uniforms alone), true
+    everywhere, in coherent halves and in alternate columns, and a loop of 24 passes against one
+    that every fragment leaves after its first. Where the if is not skipped, every row pays for
+    its work, the loop rows included, and the loop rows add their own."""
     from .renderer import headless_context
 
     ctx = headless_context()
@@ -96,10 +99,11 @@ void main() {
     vec2 f = gl_FragCoord.xy;
     bool c = u_mode == 1 || (u_mode == 2 && f.x < SIZE / 2.0) || (u_mode == 3 && mod(floor(f.x), 2.0) == 0.0);
     float r = 0.0;
-    if (c && u_mode < 4) {                     // straight-line work (the compiler unrolls the loop)
+    if (u_mode == 6) c = u_k < 0.0;            // false, from uniforms alone
+    if (c && u_mode != 4 && u_mode != 5) {     // straight-line work (the compiler unrolls the loop)
         for (int i = 0; i < 24; ++i) r += exp(sin(f.x * 0.01 + float(i) * u_k)) * log(2.0 + cos(r));
     }
-    for (int i = 0; i < (u_mode < 4 ? 0 : 24); ++i) {   // a loop the compiler keeps (uniform bound)
+    for (int i = 0; i < (u_mode == 4 || u_mode == 5 ? 24 : 0); ++i) {   // a loop the compiler keeps
         r += exp(sin(f.x * 0.01 + float(i) * u_k)) * log(2.0 + cos(r));
         if (u_mode == 5) break;                // every fragment leaves after one pass
     }
@@ -112,7 +116,8 @@ void main() {
     fbo.use()
     program["u_k"].value = 0.37
     modes = ("if: false everywhere", "if: true everywhere", "if: true in the left half",
-             "if: true in alternate columns", "loop: 24 passes", "loop: left after 1 pass")
+             "if: true in alternate columns", "loop: 24 passes", "loop: left after 1 pass",
+             "if: false on a uniform condition")
     times = {m: [] for m in range(len(modes))}
     for _ in range(runs + 1):
         for m in times:
@@ -124,8 +129,82 @@ void main() {
     print(f"branch probe ({ctx.info['GL_RENDERER']}, {size}², median of {runs}):")
     for m, label in enumerate(modes):
         print(f"  {label:32s} {np.median(times[m][1:]) * 1e3:8.1f} ms")
-    for resource in (vao, buffer, program, fbo):
+    for resource in (vao, buffer, program):
         resource.release()
+    _lookup_probe(ctx, buffer_size=size, runs=runs, fbo=fbo)
+    fbo.release()
+
+
+def _lookup_probe(ctx, buffer_size: int, runs: int, fbo) -> None:
+    """Time one full-screen trilinear textureGrad per format, two in a loop against two outside,
+    and compare RGBA8 filtering with float32 filtering of the same texels (all mip levels)."""
+    import moderngl
+
+    n = 256
+    rng = np.random.default_rng(5)
+    texels = rng.integers(0, 256, (n, n, 4), dtype=np.uint8)
+    textures = {"RGBA8": ctx.texture((n, n), 4, texels.tobytes())}
+    textures["RGBA8"].build_mipmaps()
+    levels, level, side = [], 0, n                       # GL's own RGBA8 mip chain, as float32
+    while side >= 1:
+        levels.append(np.frombuffer(textures["RGBA8"].read(level=level), np.uint8).reshape(side, side, 4))
+        level, side = level + 1, side // 2
+    textures["RGBA32F"] = ctx.texture((n, n), 4, dtype="f4")
+    textures["RGBA32F"].build_mipmaps()
+    for k, values in enumerate(levels):
+        textures["RGBA32F"].write((values.astype(np.float32) / np.float32(255.0)).tobytes(), level=k)
+    textures["RG32F"] = ctx.texture((n, n), 2, rng.random((n, n, 2)).astype(np.float32).tobytes(), dtype="f4")
+    textures["RG32F"].build_mipmaps()
+    for texture in textures.values():
+        texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+    vertex = "#version 410 core\nin vec2 p; out vec2 uv; void main() { gl_Position = vec4(p, 0.0, 1.0); uv = 1.7 * p; }"
+    bodies = {
+        "no lookup": "o = vec4(uv, dx.x, dy.y);",
+        "one lookup": "o = textureGrad(t0, uv, dx, dy);",
+        "two lookups": "o = textureGrad(t0, uv, dx, dy) + textureGrad(t1, uv + 0.5, dx, dy);",
+        "two lookups in a loop": "o = vec4(0.0); for (int i = 0; i < u_n; ++i) o += textureGrad(t0, uv + 0.5 * float(i), dx, dy);",
+    }
+    buffer = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], "f4").tobytes())
+    fbo.use()
+    print(f"lookup probe ({buffer_size}², trilinear textureGrad, {n}² textures, median of {runs}):")
+    results = {}
+    for label, body in bodies.items():
+        fragment = ("#version 410 core\nin vec2 uv; uniform sampler2D t0, t1; uniform int u_n; out vec4 o;\n"
+                    f"void main() {{ vec2 dx = dFdx(uv), dy = dFdy(uv); {body} }}")
+        program = ctx.program(vertex_shader=vertex, fragment_shader=fragment)
+        vao = ctx.vertex_array(program, [(buffer, "2f", "p")])
+        for name in ("t0", "t1"):
+            if name in program:
+                program[name].value = 0 if name == "t0" else 1
+        if "u_n" in program:
+            program["u_n"].value = 2
+        formats = ("RGBA8", "RG32F", "RGBA32F") if label == "one lookup" else ("RGBA32F",)
+        for f in formats:
+            textures[f].use(0)
+            textures["RG32F"].use(1)
+            times = []
+            for _ in range(runs + 1):
+                start = time.perf_counter()
+                vao.render()
+                ctx.finish()
+                times.append(time.perf_counter() - start)
+            results[f"{label} ({f})" if label != "no lookup" else label] = float(np.median(times[1:]))
+        if label == "one lookup":                    # the same texels through both filter paths
+            images = []
+            for f in ("RGBA8", "RGBA32F"):
+                textures[f].use(0)
+                vao.render()
+                images.append(np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32))
+            difference = np.abs(images[0] - images[1])
+        vao.release()
+        program.release()
+    for label, seconds in results.items():
+        print(f"  {label:32s} {seconds * 1e3:8.1f} ms")
+    print(f"  RGBA8 against float32 filtering of the same texels: max {difference.max():.1e}, "
+          f"mean {difference.mean():.1e} (unorm units)")
+    buffer.release()
+    for texture in textures.values():
+        texture.release()
 
 
 def main(argv=None) -> int:
