@@ -127,8 +127,9 @@ const float MOMENT_FOOTPRINT_SCALE = 0.57735026919;
 // The two parts of this fragment's footprint in (T, B); spec eq. (F10)–(F12). Magnified
 // (blend 0): the per-texel Δ of the scratch texture, exactly as scratchDelta of the per-texel
 // program, Σ = 0 and no core. Each texture is read only where its part of the blend is used
-// (explicit derivatives: the branches may differ between the fragments of a quad; a GPU skips
-// the untaken fetches, llvmpipe runs both sides under a mask).
+// (explicit derivatives: the branches may differ between the fragments of a quad). llvmpipe runs
+// both sides under a mask whatever the condition (farfield_bench --branch-probe), so there every
+// fragment pays for all three lookups; spec §4.10 has the measured cost.
 FootprintStatistics scratchStatistics(vec2 uv0, vec2 uv1)
 {
     vec2 uv = slotUV(uv0, uv1, u_ScratchedAniso_scratchTexCoord, u_ScratchedAniso_scratchUVTransform);
