@@ -1,4 +1,4 @@
-"""Environment lighting data: the equirect map on the GPU (with mipmaps) and its SH9 irradiance.
+"""Environment lighting data: the equirect map on the GPU (with mipmaps) and its sampling tables.
 
 Files are read by the scene loader (:func:`burnish.scene.environment.load_environment`).
 
@@ -18,23 +18,11 @@ import numpy as np
 
 from burnish.scene.model import Environment
 
-#: SH9 projection runs on a copy at most this wide (box-averaged): irradiance is a low-pass
-#: quantity, and 256 × 128 texels keep the projection under 10 ms.
-SH_MAX_WIDTH = 256
-
 #: Rec. 709 luminance weights (ITU-R BT.709), for the sampling tables only.
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 #: Texture units of the map-sampling tables (USE_IBL_MIS): the last ones of the 16 every GL 4.1
 #: fragment stage has, clear of the material textures that count up from unit 1.
 SAMPLING_UNITS = (13, 14, 15)
-
-#: Cosine-lobe convolution constants Â_l (Ramamoorthi & Hanrahan 2001, eq. 8): π, 2π/3, π/4.
-_A_HAT = np.array([np.pi] + [2.0 * np.pi / 3.0] * 3 + [np.pi / 4.0] * 5)
-#: Real SH normalization constants K for the basis b = (1, y, z, x, xy, yz, 3z² − 1, xz, x² − y²).
-_K = np.array([0.282094791773878, 0.488602511902920, 0.488602511902920, 0.488602511902920,
-               1.092548430592079, 1.092548430592079, 0.315391565252520, 1.092548430592079,
-               0.546274215296040])
-
 
 def equirect_directions(height: int, width: int) -> tuple[np.ndarray, np.ndarray]:
     """Unit directions (environment frame) at texel centres and their solid angles.
@@ -53,37 +41,6 @@ def equirect_directions(height: int, width: int) -> tuple[np.ndarray, np.ndarray
                   -sin_t * np.cos(phi)), axis=-1)
     omega = (2.0 * np.pi / width) * (np.pi / height) * sin_t
     return d, omega
-
-
-def sh_basis(d: np.ndarray) -> np.ndarray:
-    """The unnormalized basis b(d) = (1, y, z, x, xy, yz, 3z² − 1, xz, x² − y²); (..., 9)."""
-    x, y, z = d[..., 0], d[..., 1], d[..., 2]
-    return np.stack((np.ones_like(x), y, z, x, x * y, y * z, 3.0 * z * z - 1.0, x * z,
-                     x * x - y * y), axis=-1)
-
-
-def _box_downsample(image: np.ndarray, max_width: int) -> np.ndarray:
-    h, w = image.shape[:2]
-    factor = 1
-    while w // factor > max_width and h % (factor * 2) == 0 and w % (factor * 2) == 0:
-        factor *= 2
-    if factor == 1:
-        return image
-    return image.reshape(h // factor, factor, w // factor, factor, -1).mean(axis=(1, 3))
-
-
-def irradiance_sh(image: np.ndarray) -> np.ndarray:
-    """SH9 irradiance coefficients c (9, 3) of an equirect radiance image (H, W, 3).
-
-    E(n) = ∑ c_i b_i(n) for a unit normal n in the environment frame, with the cosine
-    convolution folded in: c_i = Â_l K_i² ∑ L(d) b_i(d) dω (Ramamoorthi & Hanrahan 2001).
-    """
-    small = _box_downsample(np.asarray(image, dtype=np.float64)[..., :3], SH_MAX_WIDTH)
-    d, omega = equirect_directions(*small.shape[:2])
-    basis = sh_basis(d)                                   # (H, W, 9)
-    weighted = small * omega[..., None]                   # (H, W, 3)
-    projection = np.einsum("hwi,hwc->ic", basis, weighted)
-    return (_A_HAT * _K * _K)[:, None] * projection
 
 
 def solid_angle_mipmaps(image: np.ndarray) -> list[np.ndarray]:
@@ -189,12 +146,11 @@ def guide_tables(cdf: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass
 class GpuEnvironment:
-    """An environment uploaded for shading: the mipmapped map and the SH9 coefficients."""
+    """An environment uploaded for shading: the mipmapped map (and its sampling tables, on first use)."""
 
     texture: object            # moderngl.Texture, RGBA32F
     size: tuple[int, int]
     max_lod: float
-    sh: np.ndarray             # (9, 3) float32
     tables: tuple = ()         # marginal, conditional, density textures (R32F), made on first use
     image: np.ndarray | None = None
 
@@ -216,7 +172,7 @@ class GpuEnvironment:
         texture.repeat_x = True    # u wraps around the horizon
         texture.repeat_y = False   # v clamps at the poles
         max_lod = float(np.floor(np.log2(max(w, h))))
-        return cls(texture, (w, h), max_lod, irradiance_sh(image).astype(np.float32), image=image)
+        return cls(texture, (w, h), max_lod, image=image)
 
     def _tables(self):
         if not self.tables:
@@ -247,8 +203,6 @@ class GpuEnvironment:
         for name, value in values.items():
             if name in program:
                 program[name].value = value
-        if "u_Environment_sh" in program:
-            program["u_Environment_sh"].write(self.sh.tobytes())
         if "u_Environment_marginal" in program:
             for name, table, table_unit in zip(("u_Environment_marginal", "u_Environment_conditional",
                                                  "u_Environment_density"), self._tables(), SAMPLING_UNITS):

@@ -103,6 +103,14 @@ def _far_field_applies(texture) -> bool:
             and texture.mag_filter in _LINEAR_MAG)
 
 
+def _has_diffuse(material: Material) -> bool:
+    """Whether f_d (spec eq. (16)) can be nonzero somewhere on the material: metallic below 1 (its
+    factor, or a metallic-roughness texture that scales it) and a base colour factor that is not
+    black. Environment light integrates f_d by its own samples (ibl.glsl), which metals skip."""
+    metallic_below_one = material.metallic < 1.0 or material.metallic_roughness_texture is not None
+    return metallic_below_one and any(c > 0.0 for c in material.base_color[:3])
+
+
 def material_defines(material: Material, options: ShadingOptions) -> tuple[str, ...]:
     """The sorted define tuple of the surface program for ``material`` under ``options``.
 
@@ -115,6 +123,8 @@ def material_defines(material: Material, options: ShadingOptions) -> tuple[str, 
       (scratch_filter "farfield") where they matter;
       ``normal-map``: TECHNIQUE_NORMAL_MAP (+ HAS_SCRATCH_MAP), no deformation code;
       ``none``: TECHNIQUE_NONE, DEFORMATION_NONE, no scratch texture.
+    - Under environment light, MATERIAL_DIFFUSE where f_d can be nonzero (_has_diffuse): the
+      diffuse term's own samples; a metal (metallic 1, no metallic texture) does without them.
     """
     defines: set[str] = set()
     ext = material.scratched
@@ -162,6 +172,8 @@ def material_defines(material: Material, options: ShadingOptions) -> tuple[str, 
         defines.add("ALPHA_MODE_MASK")
     if options.use_ibl:
         defines.add("USE_IBL")
+        if _has_diffuse(material):
+            defines.add("MATERIAL_DIFFUSE")
         if options.ibl_sampling == "unfiltered":
             defines.add("USE_IBL_UNFILTERED")
         elif options.ibl_sampling == "mis":

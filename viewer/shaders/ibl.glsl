@@ -1,7 +1,11 @@
 // Environment lighting (environment.glsl holds the map). Specular: importance sampling of the
 // compiled lobe (sampling.glsl; the deformed MDF under `mdf`) with filtered importance sampling
-// from the mip-mapped map (Křivánek & Colbert 2008). Diffuse: the SH9 irradiance
-// (Ramamoorthi & Hanrahan 2001).
+// from the mip-mapped map (Křivánek & Colbert 2008), or multiple importance sampling of the lobe
+// and the map (USE_IBL_MIS, the default). Diffuse (MATERIAL_DIFFUSE, materials with metallic < 1
+// somewhere): the same integral of f_d, spec eq. (16), over cosine-weighted directions (and, under
+// MIS, the map's), with its Fresnel weight 1 − F(VoH) at each direction's own half vector as the
+// model's brdf has it. A precomputed irradiance (SH9) cannot carry that weight, which depends on
+// l and v together, and its ringing around a sun made dark dielectrics 12 % too bright.
 
 #include "math.glsl"
 #include "lobe.glsl"
@@ -19,15 +23,15 @@ uniform float u_Environment_lodBias;
 // treated as this size (the row is one point anyway).
 const float EQUIRECT_MIN_SIN = 1e-3;
 
-// Mip level whose texel matches one sample's share of the lobe: ½ log2(Ω_s/Ω_p) + bias with
-// Ω_s = 1/(N pdf) and Ω_p = 2π² sin θ/(W H), the solid angle of an equirect texel at d.
-float filteredLod(float pdfL, vec3 d)
+// Mip level whose texel matches one of n samples' share of the lobe: ½ log2(Ω_s/Ω_p) + bias with
+// Ω_s = 1/(n pdf) and Ω_p = 2π² sin θ/(W H), the solid angle of an equirect texel at d.
+float filteredLod(float pdfL, vec3 d, int n)
 {
 #if defined(USE_IBL_UNFILTERED) || defined(USE_IBL_MIS)
     return 0.0;  // unfiltered importance sampling: bilinear lookups of level 0, as the reference
 #else
     float sinTheta = max(sqrt(max(1.0 - d.y * d.y, 0.0)), EQUIRECT_MIN_SIN);
-    float omegaS = 1.0 / (float(u_Environment_sampleCount) * pdfL);
+    float omegaS = 1.0 / (float(n) * pdfL);
     float omegaP = 2.0 * PI * PI * sinTheta / (u_Environment_size.x * u_Environment_size.y);
     return clamp(0.5 * log2(omegaS / omegaP) + u_Environment_lodBias, 0.0, u_Environment_maxLod);
 #endif
@@ -73,6 +77,29 @@ vec2 rotatedHammersley(int i, int n, vec2 offset)
 }
 #endif
 
+#if defined(MATERIAL_DIFFUSE)
+// Share of cosine-weighted samples for the diffuse term, beside the N specular ones: N_c = N/4.
+// f_d L NoL is smooth but for the map's bright spots, which the map's own samples find under MIS;
+// on dielectric-grazing-outdoor-env-only (a sun over a dark plate) N_c = N/4 keeps the diffuse
+// term's noise under the reference's (its allowance is the reference's own variance).
+const float COSINE_SHARE = 0.25;
+
+int cosineSampleCount(int n)
+{
+    return max(int(float(n) * COSINE_SHARE), 1);
+}
+
+// f_d(l, v) of spec eq. (16) at l's own half vector (the caller checked NoL > 0 and NoV > 0;
+// eq. (17): 0 where |l + v|² ≤ 1e-12), as the model's brdf.
+vec3 diffuseBRDF(vec3 l, vec3 v, SurfaceParams s)
+{
+    vec3 sumLV = l + v;
+    float len2 = dot(sumLV, sumLV);
+    if (!(len2 > HALF_VECTOR_MIN2)) return vec3(0.0);
+    return F_Diffuse(s.baseColor, s.metallic, dot(v, sumLV) * inversesqrt(len2));
+}
+#endif
+
 // Specular radiance toward v: (1/N) Σ L(l) f_s(l, v) NoL / pdf(l), pdf(l) = pdf(h)/(4 VoH),
 // with l = reflect(−v, h) for h from sampleLobe. tbn takes tangent-frame vectors to world.
 vec3 specularIBL(vec3 v, SurfaceParams s, mat3 tbn)
@@ -90,7 +117,7 @@ vec3 specularIBL(vec3 v, SurfaceParams s, mat3 tbn)
         if (!(NoL > 0.0) || !(shadingCosine(v, s) > 0.0)) continue;
         float pdfL = hp.w / (4.0 * VoH);
         vec3 lWorld = tbn * l;
-        vec3 radiance = environmentRadiance(lWorld, filteredLod(pdfL, environmentDirection(lWorld)));
+        vec3 radiance = environmentRadiance(lWorld, filteredLod(pdfL, environmentDirection(lWorld), n));
         sum += radiance * BRDF_specular(l, v, h, s) * (NoL / pdfL);
     }
     return sum / float(max(n, 1));
@@ -114,14 +141,18 @@ float powerHeuristicOverPdf(float a, float b)
     return 1.0 / (a + b * (b / a));
 }
 
-// Specular radiance toward v by multiple importance sampling (Veach 1997, power heuristic):
-// N_l = MIS_LOBE_SHARE·N samples of the lobe (sampleLobe) and N_e = N − N_l of the map
-// (sampleEnvironment), each weighted f L NoL w_s/(N_s pdf_s), level-0 lookups: unbiased against
+// Environment radiance toward v by multiple importance sampling (Veach 1997, power heuristic).
+// Specular: N_l = MIS_LOBE_SHARE·N samples of the lobe (sampleLobe) and N_e = N − N_l of the map
+// (sampleEnvironment), each weighted f_s L NoL w_s/(N_s pdf_s), level-0 lookups: unbiased against
 // the bilinear map wherever either density is positive (the lobe's covers the integrand), and the
 // map's samples find the small bright lights that a sharp lobe's own samples miss. The power
 // heuristic (the CPU reference renderer's too) gave 10–30 % lower relative L1 than the balance
-// heuristic at the same samples on the trade-off scenes.
-vec3 specularIBLMIS(vec3 v, SurfaceParams s, mat3 tbn)
+// heuristic at the same samples on the trade-off scenes. Diffuse (MATERIAL_DIFFUSE): a second
+// two-strategy estimator of ∫ f_d L NoL dω from N_c cosine-weighted samples and the same N_e map
+// samples, weighted against each other (the lobe's density plays no part: it need not cover f_d).
+// The reference renderer combines all three strategies for f_s + f_d; both estimate the same
+// integral without bias.
+vec3 environmentIBLMIS(vec3 v, SurfaceParams s, mat3 tbn)
 {
     int n = u_Environment_sampleCount;
     int nl = max(int(float(n) * MIS_LOBE_SHARE), 1);
@@ -131,6 +162,10 @@ vec3 specularIBLMIS(vec3 v, SurfaceParams s, mat3 tbn)
     uvec2 pixelHash = pcg2d(uvec2(gl_FragCoord.xy));
     vec2 lobeOffset = unitFloats(pixelHash);
     vec2 mapOffset = unitFloats(pcg2d(pixelHash));
+#if defined(MATERIAL_DIFFUSE)
+    int nc = cosineSampleCount(n);
+    vec2 cosineOffset = unitFloats(pcg2d(pcg2d(pixelHash)));
+#endif
     for (int i = 0; i < nl; ++i) {
         vec4 hp = sampleLobe(rotatedHammersley(i, nl, lobeOffset), s);
         if (!(hp.w > 0.0)) continue;
@@ -156,16 +191,44 @@ vec3 specularIBLMIS(vec3 v, SurfaceParams s, mat3 tbn)
         vec3 h = sumLV * inversesqrt(len2);
         float VoH = dot(v, h);
         if (!(VoH > 0.0)) continue;
+        vec3 radiance = environmentRadiance(dp.xyz, 0.0);
         float weight = powerHeuristicOverPdf(float(ne) * dp.w, float(nl) * pdfLobe(h, s) / (4.0 * VoH));
-        sum += environmentRadiance(dp.xyz, 0.0) * BRDF_specular(l, v, h, s) * (NoL * weight);
+        vec3 f = BRDF_specular(l, v, h, s) * weight;
+#if defined(MATERIAL_DIFFUSE)
+        f += F_Diffuse(s.baseColor, s.metallic, VoH) * powerHeuristicOverPdf(float(ne) * dp.w, float(nc) * pdfCosine(l, s));
+#endif
+        sum += radiance * f * NoL;
     }
+#if defined(MATERIAL_DIFFUSE)
+    for (int i = 0; i < nc; ++i) {
+        vec4 lp = sampleCosine(rotatedHammersley(i, nc, cosineOffset), s);
+        float NoL = incidentCosine(lp.xyz, s);
+        if (!(NoL > 0.0)) continue;
+        vec3 lWorld = tbn * lp.xyz;
+        float weight = powerHeuristicOverPdf(float(nc) * lp.w, float(ne) * environmentDensity(lWorld));
+        sum += environmentRadiance(lWorld, 0.0) * diffuseBRDF(lp.xyz, v, s) * (NoL * weight);
+    }
+#endif
     return sum;
 }
 #endif
 
-// Diffuse radiance toward v: f_d E(n) with the VoH of f_d replaced by NoV (the view-dependent
-// Fresnel of glTF appendix B, averaged over the hemisphere as in most real-time IBL).
-vec3 diffuseIBL(vec3 v, SurfaceParams s, vec3 nWorld)
+#if defined(MATERIAL_DIFFUSE) && !defined(USE_IBL_MIS)
+// Diffuse radiance toward v: (1/N_c) Σ L(l) f_d(l, v) NoL / pdf(l) over N_c cosine-weighted
+// directions (pdf NoL/π), each looked up at its footprint's level like the specular samples.
+vec3 diffuseIBL(vec3 v, SurfaceParams s, mat3 tbn)
 {
-    return F_Diffuse(s.baseColor, s.metallic, shadingCosine(v, s)) * irradianceSH(nWorld);
+    int n = cosineSampleCount(u_Environment_sampleCount);
+    vec3 sum = vec3(0.0);
+    if (!(shadingCosine(v, s) > 0.0)) return sum;
+    for (int i = 0; i < n; ++i) {
+        vec4 lp = sampleCosine(hammersley(i, n), s);
+        float NoL = incidentCosine(lp.xyz, s);
+        if (!(NoL > 0.0)) continue;
+        vec3 lWorld = tbn * lp.xyz;
+        vec3 radiance = environmentRadiance(lWorld, filteredLod(lp.w, environmentDirection(lWorld), n));
+        sum += radiance * diffuseBRDF(lp.xyz, v, s) * (NoL / lp.w);
+    }
+    return sum / float(n);
 }
+#endif

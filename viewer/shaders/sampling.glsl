@@ -165,3 +165,28 @@ float pdfLobe(vec3 h, SurfaceParams s)
 #endif
 }
 #endif
+
+#if defined(MATERIAL_DIFFUSE)
+// Cosine-weighted incident directions for the diffuse term (Malley's method: a uniform disk point
+// lifted to the hemisphere), the CPU reference's cosine strategy: vec4(l, pdf = NoL/π) in the
+// tangent frame, about the normal of NoL (N; ñ for the naive baseline, TECHNIQUE_NORMAL_MAP).
+vec4 sampleCosine(vec2 u, SurfaceParams s)
+{
+    float r = sqrt(u.x);
+    float phi = TWO_PI * u.y;
+    float z = sqrt(max(1.0 - u.x, 0.0));
+    vec3 l = vec3(r * cos(phi), r * sin(phi), z);
+#if defined(TECHNIQUE_NORMAL_MAP)
+    l = s.tilt * l;
+#endif
+    return vec4(l, z * INV_PI);
+}
+
+#if defined(USE_IBL_MIS)
+// The density per solid angle with which sampleCosine draws l: max(shading cosine, 0)/π.
+float pdfCosine(vec3 l, SurfaceParams s)
+{
+    return max(shadingCosine(l, s), 0.0) * INV_PI;
+}
+#endif
+#endif

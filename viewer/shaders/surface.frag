@@ -45,17 +45,15 @@ void main()
     color += punctualRadiance(v_position, v, m.surface, tbn);
 #endif
 #if defined(USE_IBL)
-#if defined(TECHNIQUE_NORMAL_MAP)
-    vec3 nWorld = tbn * m.surface.tilt[2];
-#else
-    vec3 nWorld = tbn[2];
-#endif
 #if defined(USE_IBL_MIS)
-    vec3 specular = specularIBLMIS(v, m.surface, tbn);
+    vec3 environment = environmentIBLMIS(v, m.surface, tbn);
 #else
-    vec3 specular = specularIBL(v, m.surface, tbn);
+    vec3 environment = specularIBL(v, m.surface, tbn);
+#if defined(MATERIAL_DIFFUSE)
+    environment += diffuseIBL(v, m.surface, tbn);
 #endif
-    color += m.occlusion * (specular + diffuseIBL(v, m.surface, nWorld));
+#endif
+    color += m.occlusion * environment;
 #endif
     o_color = vec4(color, 1.0);
 }

@@ -1,14 +1,14 @@
-"""Environment lighting: SH9 irradiance, the importance-sampled specular (furnace), orientation."""
+"""Environment lighting: the importance-sampled specular and diffuse terms (furnace), orientation."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from burnish.conformance.model.brdf import brdf
+from burnish.conformance.model.brdf import F0_DIELECTRIC, brdf, brdf_core
 from burnish.scene.model import Environment, Instance, Material, Scene
 from burnish.viewer.camera import View, look_at, perspective
-from burnish.viewer.environment import equirect_directions, irradiance_sh, sampling_tables, sh_basis
+from burnish.viewer.environment import equirect_directions, sampling_tables
 from burnish.viewer.renderer import Renderer, RenderSettings
 
 from . import flat_quad as quad
@@ -21,23 +21,59 @@ STRATA = 320
 FURNACE_RTOL = 0.03
 
 
-def _irradiance(sh, n):
-    return sh_basis(np.asarray(n, float)) @ sh
+#: The diffuse furnace: a white dielectric plate (metallic 0, roughness 1) seen 75° from its normal,
+#: where Schlick's weight at NoV, 1 − F(0.26) = 0.75, and the mean of 1 − F(VoH) over the directions
+#: f_d integrates (0.95 here) differ most. A narrow view keeps NoV nearly constant over the
+#: DIFFUSE_SIZE² pixels, whose mean is compared.
+DIFFUSE_VIEW_ANGLE = np.radians(75.0)
+DIFFUSE_SIZE = 8
+DIFFUSE_SAMPLES = 256
+#: Against the CPU integral's ~0.5 % and the viewer's 64 cosine-weighted (and 64 map) samples,
+#: averaged over 64 pixels: 1.5 %, a fourteenth of the 21 % that Fresnel at NoV moves the plate.
+DIFFUSE_RTOL = 0.015
 
 
-def test_sh_irradiance_of_uniform_and_half_sky():
-    """E = π under a uniform sky; E(θ) = π(1 + cos θ)/2 under an upper-hemisphere sky (exact in SH9)."""
-    h, w = 128, 256
-    d, _ = equirect_directions(h, w)
-    uniform = irradiance_sh(np.ones((h, w, 3)))
-    half = irradiance_sh(np.repeat((d[..., 1:2] > 0).astype(float), 3, axis=-1))
-    rng = np.random.default_rng(3)
-    normals = rng.normal(size=(50, 3))
-    normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
-    np.testing.assert_allclose(_irradiance(uniform, normals), np.pi, rtol=2e-3)
-    want = np.pi * (1.0 + normals[:, 1]) / 2.0
-    # The midpoint quadrature of the sharp horizon limits this to about 1 % of π.
-    np.testing.assert_allclose(_irradiance(half, normals)[:, 0], want, atol=0.02 * np.pi)
+def _core_furnace_cpu(v, base_color, metallic, roughness):
+    """∫ f(l, v) l.z dl of the core BRDF (f_d included) over the upper hemisphere, stratified."""
+    rng = np.random.default_rng(5)
+    i, j = np.meshgrid(np.arange(STRATA), np.arange(STRATA), indexing="ij")
+    u = (np.stack((i, j), -1).reshape(-1, 2) + rng.random((STRATA * STRATA, 2))) / STRATA
+    z = u[:, 0]
+    r = np.sqrt(np.clip(1.0 - z * z, 0.0, 1.0))
+    phi = 2.0 * np.pi * u[:, 1]
+    l = np.stack((r * np.cos(phi), r * np.sin(phi), z), -1)
+    f = brdf_core(l, np.broadcast_to(v, l.shape), base_color, metallic, roughness)
+    return (f * z[:, None]).mean(axis=0) * 2.0 * np.pi
+
+
+@pytest.mark.parametrize("ibl_sampling", ["mis", "filtered"])
+def test_ibl_diffuse_furnace_weights_each_direction_by_its_own_fresnel(ctx, ibl_sampling):
+    """Under a white environment a white dielectric at grazing view reflects ∫ (f_d + f_s) cos, with
+    f_d's Fresnel weight 1 − F(VoH) at each incident direction (spec eq. (16)), as the model's brdf.
+    The irradiance times 1 − F(NoV) of most real-time IBL (the viewer's SH9 term before) is 21 %
+    darker here, which the check rejects; so is an estimator that misses the map's share."""
+    base_color = (1.0, 1.0, 1.0, 1.0)
+    material = Material(base_color=base_color, metallic=0.0, roughness=1.0)
+    scene = Scene(instances=[Instance(quad.quad_primitive(), np.eye(4))], materials=[material],
+                  environment=Environment(np.ones((32, 64, 3), np.float32)))
+    v = np.array([np.sin(DIFFUSE_VIEW_ANGLE), 0.0, np.cos(DIFFUSE_VIEW_ANGLE)])
+    eye = 4.0 * v
+    view = View(look_at(eye, (0.0, 0.0, 0.0), up=(0.0, 0.0, 1.0)), perspective(0.02, 1.0, 0.05, 100.0),
+                np.append(eye, 1.0))
+    renderer = Renderer(ctx, scene)
+    image = renderer.render(view, RenderSettings(DIFFUSE_SIZE, DIFFUSE_SIZE, samples=DIFFUSE_SAMPLES,
+                                                 ibl_sampling=ibl_sampling, background=False))
+    renderer.release()
+    got = image[..., :3].reshape(-1, 3).mean(axis=0)
+    # v in the tangent frame: the BRDF is isotropic, so only NoV matters.
+    v_t = np.array([np.sin(DIFFUSE_VIEW_ANGLE), 0.0, np.cos(DIFFUSE_VIEW_ANGLE)])
+    want = _core_furnace_cpu(v_t, base_color[:3], 0.0, 1.0)
+    np.testing.assert_allclose(got, want, rtol=DIFFUSE_RTOL)
+    # The check can fail: the same with f_d's Fresnel taken at NoV (white sky: irradiance π).
+    specular = _core_furnace_cpu(v_t, (0.0, 0.0, 0.0), 0.0, 1.0)   # f_s alone: a black base colour
+    fresnel_nov = F0_DIELECTRIC + (1.0 - F0_DIELECTRIC) * (1.0 - v_t[2]) ** 5
+    at_nov = specular + (1.0 - fresnel_nov) * np.asarray(base_color[:3])
+    assert np.all(np.abs(at_nov / want - 1.0) > 5 * DIFFUSE_RTOL), (at_nov, want)
 
 
 def _furnace_cpu(v, model, delta):

@@ -104,11 +104,27 @@ def test_texture_and_feature_defines():
     defines = material_defines(material, ShadingOptions(use_ibl=True, use_punctual=False))
     assert set(defines) == {"DISTRIBUTION_GGX", "MATERIAL_ANISOTROPY", "HAS_ANISOTROPY_MAP", "HAS_BASE_COLOR_MAP",
                             "HAS_METALLIC_ROUGHNESS_MAP", "HAS_NORMAL_MAP", "HAS_OCCLUSION_MAP",
-                            "HAS_EMISSIVE_MAP", "ALPHA_MODE_MASK", "USE_IBL"}
+                            "HAS_EMISSIVE_MAP", "ALPHA_MODE_MASK", "USE_IBL", "MATERIAL_DIFFUSE"}
     # KHR_materials_anisotropy is only a fallback when the extension picks AS or Ward.
     aniso_fallback = ext_material()
     aniso_fallback.anisotropy = Anisotropy(0.5)
     assert "MATERIAL_ANISOTROPY" not in material_defines(aniso_fallback, ShadingOptions())
+
+
+def test_diffuse_environment_samples_only_where_f_d_can_be_nonzero():
+    """MATERIAL_DIFFUSE (the diffuse term's own environment samples, ibl.glsl) for metallic < 1 or
+    a metallic texture, under environment light only; a metal, a black base colour and punctual
+    light alone compile without it, and without its functions."""
+    ibl = ShadingOptions(use_ibl=True)
+    metal = material_defines(Material(metallic=1.0), ibl)
+    assert "MATERIAL_DIFFUSE" not in metal
+    assert functions(metal).isdisjoint({"sampleCosine", "diffuseBRDF"})
+    for material in (Material(metallic=0.0), Material(metallic=0.999), Material(metallic_roughness_texture=_scratch())):
+        defines = material_defines(material, ibl)
+        assert "MATERIAL_DIFFUSE" in defines, material
+        assert {"sampleCosine", "diffuseBRDF"} <= functions(defines)
+    assert "MATERIAL_DIFFUSE" not in material_defines(Material(base_color=(0.0, 0.0, 0.0, 1.0), metallic=0.0), ibl)
+    assert "MATERIAL_DIFFUSE" not in material_defines(Material(metallic=0.0), ShadingOptions())
 
 
 def test_no_feature_is_a_runtime_boolean_uniform():
