@@ -35,6 +35,9 @@ Environment lighting (:data:`ENVIRONMENT_MUTANTS`; they change nothing under pun
   importance sampling one above its footprint's level, multiple importance sampling (the viewer's
   default) level 1 where the base level is meant.
 - ``flipped-environment-rows``: the map loaded upside down (row 0 taken as the nadir).
+- ``diffuse-fresnel-at-nov``: the environment's diffuse term weighted by 1 − F(NoV) instead of
+  1 − F(VoH) at each incident direction (eq. (16)): the split of most real-time IBL, which
+  multiplies an irradiance by one view-dependent Fresnel factor.
 
 Every mutant names the cases that prove it (``punctual_proof``, ``environment_proof``): it must
 fail its punctual case if it can change punctual shading, and its environment-only case
@@ -152,6 +155,15 @@ ENVIRONMENT_MUTANTS = (
     Mutant("flipped-environment-rows", "the environment map read upside down (row 0 as the nadir)",
            environment_proof="mirrored-uv-outdoor-env-only", punctual=False,
            scene_hook=_flip_environment_rows),
+    # Both of the viewer's diffuse estimators: the cosine-weighted samples (diffuseBRDF, also the
+    # filtered path's) and the map's samples under multiple importance sampling.
+    Mutant("diffuse-fresnel-at-nov", "the environment's diffuse term weighted by 1 − F(NoV), not 1 − F(VoH) "
+           "per incident direction (eq. (16))",
+           environment_proof="dielectric-grazing-outdoor-env-only", punctual=False,
+           patches=(("ibl.glsl", "return F_Diffuse(s.baseColor, s.metallic, dot(v, sumLV) * inversesqrt(len2));",
+                     "return F_Diffuse(s.baseColor, s.metallic, shadingCosine(v, s));"),
+                    ("ibl.glsl", "f += F_Diffuse(s.baseColor, s.metallic, VoH) *",
+                     "f += F_Diffuse(s.baseColor, s.metallic, shadingCosine(v, s)) *"))),
 )
 
 #: Every planted bug.

@@ -122,7 +122,7 @@ def black_dielectric_grazing(gltf, assets: Assets) -> None:
     """dielectric-grazing with a black base colour: no diffuse lobe at all, so under environment light
     the plate shows the specular lobe alone, F0 = 0.04 rising to F ≈ 0.25 at this view (what
     ``black-dielectric-grazing-outdoor-env-only`` judges: the dark dielectric's diffuse term under an
-    environment is a different question, one the viewer's SH9 irradiance answers 7-17 % too bright)."""
+    environment is a different question, the one ``dielectric-grazing-outdoor-env-only`` asks)."""
     _grazing_plate(gltf, assets, m.scratched("black-dielectric", m.ashikhmin_shirley(*AS_LOBE, deformation="none"),
                                              base_color=(0.0, 0.0, 0.0, 1.0), metallic=0.0))
 
