@@ -205,16 +205,18 @@ def program_cache(mutant: Mutant, ctx, folder: Path):
 
 
 def candidate_function(mutant: Mutant):
-    """``case → (H, W, 3)`` rendering with the mutant viewer (a fresh shader folder per call)."""
+    """``case → (H, W, 3)`` rendering with the mutant viewer (a fresh shader folder per call); an
+    optional ``samples`` replaces the case's environment sample count (the diagnosis's)."""
     from burnish.viewer.renderer import headless_context
 
     from burnish.conformance.runner.viewer import render_case
 
-    def render(case):
+    def render(case, samples=None):
         with tempfile.TemporaryDirectory(prefix=f"burnish-mutant-{mutant.name}-") as tmp:
             cache = program_cache(mutant, headless_context(), Path(tmp))
             try:
-                return render_case(case, programs=cache, technique=mutant.technique, scene_hook=mutant.scene_hook)
+                return render_case(case, programs=cache, technique=mutant.technique, scene_hook=mutant.scene_hook,
+                                   samples=samples)
             finally:
                 cache.release()
 

@@ -49,11 +49,13 @@ def register(subparsers) -> None:
                         default="bilinear-base-level",
                         help="bilinear-base-level (spec §6.5, default) or trilinear mipmapping (fails; "
                              "for the diagnosis)")
+    _samples(render)
     render.set_defaults(func=_render)
     run = sub.add_parser("run", help="render every case with the reference viewer and check it",
                          epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     run.add_argument("--cases", metavar="GLOB", help="case ids to run (default: all, USD twins included)")
     run.add_argument("-o", "--output", metavar="DIR", help="keep the rendered ID.exr here (default: a temporary folder)")
+    _samples(run)
     _report(run)
     run.set_defaults(func=_run)
     check = sub.add_parser("check", help="judge a folder of images rendered by any engine",
@@ -75,6 +77,12 @@ def register(subparsers) -> None:
                        help="overwrite references even when the model's code hash and the case are unchanged")
     regen.add_argument("--workers", type=int, default=2, metavar="N", help="processes (default 2)")
     regen.set_defaults(func=_regenerate)
+
+
+def _samples(parser):
+    parser.add_argument("--samples", type=int, metavar="N",
+                        help="the viewer's environment samples per shading point in place of each case's "
+                             "viewer.samples (to try another count; environment cases only)")
 
 
 def _report(parser):
@@ -129,7 +137,8 @@ def judge(cases, candidate_of, report=None, with_flip=True, stream=None, diagnos
                 return compare(case.id, image, candidate, ref.coverage, case.tolerance, ref.variance,
                                with_flip=False).stats["fail_share_interior"]
 
-            causes = diagnose_by_rendering(case, candidate, result.stats["fail_share_interior"], share_against)
+            causes = diagnose_by_rendering(case, candidate, result.stats["fail_share_interior"], share_against,
+                                           reference=ref.radiance)
             if causes:
                 result.reasons.append("likely cause: " + " | ".join(causes))
                 result.stats.setdefault("likely_causes", []).extend(causes)
@@ -189,8 +198,10 @@ def _list(args) -> int:
     return 0
 
 
-def render_cases(cases, folder: Path, technique=None, texture_filtering="bilinear-base-level", stream=None):
-    """Render ``cases`` with the reference viewer into ``folder``/ID.exr; returns {id: seconds}."""
+def render_cases(cases, folder: Path, technique=None, texture_filtering="bilinear-base-level", stream=None,
+                 samples=None):
+    """Render ``cases`` with the reference viewer into ``folder``/ID.exr; returns {id: seconds}.
+    samples : environment samples in place of each case's ``viewer.samples`` (None: the case's)."""
     from burnish.exr import write_exr
 
     from .viewer import render_case
@@ -200,7 +211,7 @@ def render_cases(cases, folder: Path, technique=None, texture_filtering="bilinea
     seconds = {}
     for number, case in enumerate(cases, 1):
         start = time.perf_counter()
-        image = render_case(case, technique=technique, texture_filtering=texture_filtering)
+        image = render_case(case, technique=technique, texture_filtering=texture_filtering, samples=samples)
         write_exr(folder / f"{case.id}.exr", image, error=UsageError)
         seconds[case.id] = time.perf_counter() - start
         print(f"[{number}/{len(cases)}] {case.id}: {seconds[case.id]:.1f} s", file=stream, flush=True)
@@ -210,7 +221,8 @@ def render_cases(cases, folder: Path, technique=None, texture_filtering="bilinea
 def _render(args) -> int:
     cases = _select(args.patterns)
     folder = Path(args.output)
-    seconds = render_cases(cases, folder, args.technique, args.texture_filtering)
+    _check_samples(args.samples)
+    seconds = render_cases(cases, folder, args.technique, args.texture_filtering, samples=args.samples)
     print(f"wrote {len(cases)} image(s) to {folder} in {sum(seconds.values()):.1f} s; "
           f"judge them with: burnish conform check {folder}" + (" --level usd --level punctual --level environment"
                                                                 if any(c.original for c in cases) else ""))
@@ -223,8 +235,14 @@ def _run(args) -> int:
     cases = _select([args.cases] if args.cases else [])
     with tempfile.TemporaryDirectory(prefix="burnish-conform-") as tmp:
         folder = Path(args.output) if args.output else Path(tmp)
-        render_cases(cases, folder)
+        _check_samples(args.samples)
+        render_cases(cases, folder, samples=args.samples)
         return _finish(judge(cases, lambda case: read_candidate(folder, case.id), args.report, not args.no_flip))
+
+
+def _check_samples(samples):
+    if samples is not None and samples < 1:
+        raise UsageError(f"--samples {samples}: must be at least 1")
 
 
 def read_candidate(folder: Path, case_id: str):

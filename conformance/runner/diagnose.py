@@ -16,9 +16,25 @@ the deliberately wrong renders of ``conformance/tests/test_conform_diagnose.py``
 The image rules cannot tell a mipmapped scratch map from a wrong one: mipmapping does not blur the
 image, it shortens Δ where the map is minified. So :func:`diagnose_by_rendering` also renders the
 failing case with the reference viewer in each known wrong configuration (:data:`FAULTS`:
-trilinear mipmapping; the scratch map decoded as sRGB) and names a configuration when the
-candidate agrees with it far better than with the reference (:data:`MATCH_FACTOR`). That needs GL
-(EGL, as ``burnish render``); without it the rendering diagnosis is skipped with a note.
+trilinear mipmapping; the scratch map decoded as sRGB) that can change it (a case without textures
+has nothing to mipmap, one without a scratch map nothing to decode wrongly) and names a
+configuration when the candidate agrees with it far better than with the reference
+(:data:`MATCH_FACTOR`). That needs GL (EGL, as ``burnish render``); without it the rendering
+diagnosis is skipped with a note.
+
+Environment cases: the diagnosis used to render each fault at the case's own sample count (512),
+2-35 s per render on two loaded cores, for both faults, the second with its shaders compiled
+afresh: the 18 environment cases that fail with trilinear mipmapping took 209 s to render once,
+so about 7 minutes to diagnose. Now the fault is measured as a change: the viewer renders the
+case at :data:`DIAGNOSIS_SAMPLES` both correctly and with the fault, from the same per-pixel
+sample sets (its estimator is deterministic per pixel), and the fault's image is the reference
+plus that difference. The two renders' noise is largely the same and cancels in the difference,
+while the fault's effect (Δ shortened where the map is minified, Δ decoded wrongly) does not
+depend on the sample count; a fault that changes nothing leaves the reference, which is never
+named. Where the leftover noise hides the change, the count doubles (up to the case's own), and
+the first fault named ends the search. Measured on those 18 cases rendered at 512 with trilinear
+mipmapping: mipmapping named on all 18 (16 at 64 samples, fig15-close-up-cam1-studio at 128,
+hard-exponents-extreme-studio at 256), 113 s for the whole check.
 
 The diagnosis is a hint for the implementer, not part of the verdict.
 """
@@ -107,27 +123,63 @@ FAULTS = {
 #: A fault is named when the candidate's interior fail share against the fault's render is below
 #: this fraction of its fail share against the reference.
 MATCH_FACTOR = 0.25
+#: Environment samples per shading point of the diagnosis's paired renders of an environment case
+#: (module docstring): an eighth of the cases' 512, so that both renders together cost a quarter of
+#: one render at the case's count.
+DIAGNOSIS_SAMPLES = 64
 
 
-def diagnose_by_rendering(case, candidate, reference_fail_share: float, judge) -> list[str]:
-    """Causes named by re-rendering ``case`` in each :data:`FAULTS` configuration.
+def fault_applies(name: str, scene) -> bool:
+    """Whether fault ``name`` of :data:`FAULTS` can change a render of ``scene`` at all."""
+    from .viewer import _textures
+
+    if name == "mipmaps":
+        return bool(_textures(scene))
+    if name == "srgb-scratch-map":
+        return any(m.scratched is not None and m.scratched.scratch is not None for m in scene.materials)
+    raise KeyError(f"no fault {name!r}; known: {', '.join(FAULTS)}")
+
+
+def diagnose_by_rendering(case, candidate, reference_fail_share: float, judge, reference=None) -> list[str]:
+    """Causes named by re-rendering ``case`` in each :data:`FAULTS` configuration that applies to it,
+    in order, up to the first one named (a failure 4 × closer to one fault than to the reference
+    needs no second).
 
     judge(case, image_as_reference) → interior fail share of ``candidate`` against that image (the
-    case's budget and the reference's variance).
+    case's budget and the reference's variance). reference : (H, W, 3), the stored reference, which
+    environment cases need: the fault's image there is the reference plus the fault's paired change
+    at :data:`DIAGNOSIS_SAMPLES`, doubled up to the case's own count while the change explains part
+    of the failure but not enough to name it (its paired renders' leftover noise can hide it).
     """
     try:
         from burnish.conformance.mutants import by_name, candidate_function
 
-        from .viewer import render_case
+        from .viewer import DEFAULT_SAMPLES, render_case
     except ImportError as error:   # pragma: no cover - GL stack missing
         return [f"(rendering diagnosis skipped: {error})"]
-    causes = []
+    if case.monte_carlo and reference is None:
+        raise ValueError(f"{case.id}: an environment case's diagnosis needs its reference image")
+    scene = case.scene()
+    case_samples = case.data.get("viewer", {}).get("samples", DEFAULT_SAMPLES)
+    correct = {}
     for name, (kwargs, mutant, message) in FAULTS.items():
-        try:
-            image = candidate_function(by_name(mutant))(case) if mutant else render_case(case, **kwargs)
-        except Exception as error:   # no GL context: say so, keep the verdict
-            return causes + [f"(rendering diagnosis skipped: {type(error).__name__}: {error})"]
-        share = judge(case, image)
-        if share < MATCH_FACTOR * reference_fail_share:
-            causes.append(message.format(fault=share, ref=reference_fail_share))
-    return causes
+        if not fault_applies(name, scene):
+            continue
+        render = candidate_function(by_name(mutant)) if mutant else render_case
+        samples = min(DIAGNOSIS_SAMPLES, case_samples) if case.monte_carlo else None
+        while True:
+            try:
+                image = render(case, samples=samples, **kwargs)
+                if case.monte_carlo:
+                    if samples not in correct:
+                        correct[samples] = render_case(case, samples=samples)
+                    image = reference + (image - correct[samples])
+            except Exception as error:   # no GL context: say so, keep the verdict
+                return [f"(rendering diagnosis skipped: {type(error).__name__}: {error})"]
+            share = judge(case, image)
+            if share < MATCH_FACTOR * reference_fail_share:
+                return [message.format(fault=share, ref=reference_fail_share)]
+            if not case.monte_carlo or share >= reference_fail_share or samples >= case_samples:
+                break
+            samples = min(2 * samples, case_samples)
+    return []

@@ -32,13 +32,16 @@ TEXTURE_FILTERINGS = ("bilinear-base-level", "trilinear")
 GL_LINEAR, GL_LINEAR_MIPMAP_LINEAR = 0x2601, 0x2703
 
 
-def render_case(case, programs=None, scene_hook=None, technique=None, texture_filtering="bilinear-base-level"):
+def render_case(case, programs=None, scene_hook=None, technique=None, texture_filtering="bilinear-base-level",
+                samples=None):
     """(H, W, 3) float32 linear radiance of ``case`` drawn by the viewer.
 
     programs : a ProgramCache to use (mutants pass one built on a modified shader folder)
     scene_hook : called with the loaded scene before drawing (mutants that corrupt the scene)
     technique : overrides the case's technique (mutants: naive normal mapping)
     texture_filtering : one of :data:`TEXTURE_FILTERINGS`
+    samples : environment samples per shading point in place of the case's ``viewer.samples``
+        (quick looks, the diagnosis; the verdict is meant for the case's own count)
     """
     from burnish.viewer.camera import choose_view
     from burnish.viewer.renderer import Renderer, RenderSettings, headless_context
@@ -55,7 +58,7 @@ def render_case(case, programs=None, scene_hook=None, technique=None, texture_fi
     width, height = case.size
     view = choose_view(scene, width / height, case.data["camera"])
     settings = RenderSettings(width, height, technique=technique or case.data["technique"],
-                              samples=case.data.get("viewer", {}).get("samples", DEFAULT_SAMPLES),
+                              samples=samples or case.data.get("viewer", {}).get("samples", DEFAULT_SAMPLES),
                               supersample=case.data["supersample"],
                               # at a distance (spec §6.7) the viewer filters the minified scratch map its own way
                               conformance_sampling=not trilinear and "footprint" not in case.data,
