@@ -22,7 +22,7 @@ configuration when the candidate agrees with it far better than with the referen
 (:data:`MATCH_FACTOR`). That needs GL (EGL, as ``burnish render``); without it the rendering
 diagnosis is skipped with a note.
 
-Environment cases: the diagnosis used to render each fault at the case's own sample count (512),
+Environment cases: the diagnosis used to render each fault at the case's own sample count (then 512),
 2-35 s per render on two loaded cores, for both faults, the second with its shaders compiled
 afresh: the 18 environment cases that fail with trilinear mipmapping took 209 s to render once,
 so about 7 minutes to diagnose. Now the fault is measured as a change: the viewer renders the
@@ -124,8 +124,8 @@ FAULTS = {
 #: this fraction of its fail share against the reference.
 MATCH_FACTOR = 0.25
 #: Environment samples per shading point of the diagnosis's paired renders of an environment case
-#: (module docstring): an eighth of the cases' 512, so that both renders together cost a quarter of
-#: one render at the case's count.
+#: (module docstring): a quarter of the cases' 256 (an eighth of the 512 they had when the figures
+#: below were measured).
 DIAGNOSIS_SAMPLES = 64
 
 

@@ -8,14 +8,15 @@ reference's stratum centres, so both renderers evaluate the same sub-pixel point
 from __future__ import annotations
 
 #: Environment samples per shading point when a case does not say. Every environment case says
-#: 512, the viewer's default (burnish.viewer.renderer.DEFAULT_ENV_SAMPLES, multiple importance
+#: 256, the viewer's default (burnish.viewer.renderer.DEFAULT_ENV_SAMPLES, multiple importance
 #: sampling of lobe and map).
 DEFAULT_SAMPLES = 256
 
 
 #: Environment cases the unmodified viewer fails under the budget (case id → interior fail share
 #: measured; budget limit 0.5 %). Empty: the viewer at its default (multiple importance sampling of
-#: lobe and map, 512 samples) passes all 21. History: with filtered importance sampling it failed
+#: lobe and map) passes all 25 at 256 samples (interior fail shares 0-0.18 %, fig15-close-up-cam1-studio
+#: the highest; at 512, the cases' count until then, 0-0.08 %). History: with filtered importance sampling it failed
 #: 14 (issue 14); with MIS 512 six remained, all under the 19-stop studio map, where the stored
 #: references had 128 samples per pixel and rarely found the lamp through a sharp lobe's tail
 #: (heavy-tailed noise their variance estimate did not see: the reference was 0.4-0.55 of a

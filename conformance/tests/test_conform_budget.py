@@ -92,9 +92,9 @@ def test_trilinear_mipmapping_passes_or_is_named(tmp_path, capsys):
 ENVIRONMENT = [c for c in load_cases(twins=False) if c.monte_carlo]
 #: Environment cases the check below cannot judge at DIAGNOSIS_SAMPLES: the viewer itself, with
 #: bilinear base-level sampling, fails them at 64 samples (interior 3.0 % and 0.60 %; at their own
-#: 512 it passes them). At 512, trilinear fails them (1.65 %, 0.93 %) and `conform check` names
-#: mipmapping (the paired diagnosis at 128 and 64 samples); those two renders at 512 and their
-#: diagnosis would add about 40 s, so CI leaves them to that command:
+#: 256 it passes them, 0.18 % and 0.06 %). At 256, trilinear fails them (1.83 %, 0.97 %) and
+#: `conform check` names mipmapping; those two renders at 256 and their diagnosis would add about
+#: 40 s, so CI leaves them to that command:
 #: ``burnish conform render 'fig15-close-up-cam[12]*' -o DIR --texture-filtering trilinear`` then
 #: ``burnish conform check DIR --cases 'fig15-close-up-cam[12]*'``.
 NOISE_LIMITED_AT_DIAGNOSIS_SAMPLES = {"fig15-close-up-cam1-studio", "fig15-close-up-cam2-studio-rot90"}
@@ -102,7 +102,7 @@ NOISE_LIMITED_AT_DIAGNOSIS_SAMPLES = {"fig15-close-up-cam1-studio", "fig15-close
 
 def test_trilinear_mipmapping_of_environment_cases_passes_or_is_named(tmp_path, capsys):
     """The same done-when for the environment cases, rendered at DIAGNOSIS_SAMPLES (64) instead of
-    their 512: the 25 cases at 512 take 265 s to render on two loaded cores, at 64 57 s.
+    their 256: the 25 cases take 102 s to render at 256 on two loaded cores, 57 s at 64.
 
     Why the check stays meaningful at 64: the bilinear base-level viewer passes these cases at 64
     too (all but NOISE_LIMITED_AT_DIAGNOSIS_SAMPLES, fail shares 0–0.45 %), so what fails at 64 is
