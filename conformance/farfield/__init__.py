@@ -7,16 +7,21 @@ average of D(T⁻¹(h; Δ)) over the Δ of those texels; mipmapping the encoded 
 per mip level (:mod:`.moments`, as LEAN mapping keeps those of normal slopes) and evaluates the
 expectation E_Δ[D(T⁻¹(h; Δ))] for Δ ~ N(μ, Σ) in closed form (:mod:`.lobe`): the distribution of
 the same family, widened by Σ (Toksvig's idea, exact for Gaussian lobes), then shifted by μ through
-the spec's own warp, so that Σ = 0 is exactly the per-texel deformation.
+the spec's own warp, so that Σ = 0 is exactly the per-texel deformation. A real map is mostly flat,
+so the footprint is split first (:func:`.moments.mixture_moments`, spec eq. (F11)–(F13)): its flat
+core (|Δ| ≤ FLAT_DELTA) keeps the material's own lobe, only the rest is widened
+(:func:`.lobe.d_far_field_mixture`).
 
 This package lives apart from ``conformance/model`` on purpose: the stored references carry a
 hash of that folder, and nothing here changes the normative pixel. The viewer's GLSL twin is
 ``viewer/shaders/farfield.glsl`` (same names: ``d_far_field`` ↔ ``D_FarField``).
 """
 
-from .lobe import (LOBE_PRECISION_SCALE, d_far_field, far_field_lobe, far_field_scale, lobe_precision,
-                   symmetric_eigen2)
-from .moments import covariance, delta_moments, moment_mip_chain, transform_moments
+from .lobe import (LOBE_PRECISION_SCALE, d_far_field, d_far_field_mixture, far_field_lobe, far_field_scale,
+                   lobe_precision, symmetric_eigen2)
+from .moments import (FLAT_DELTA, covariance, delta_moments, footprint_statistics, mixture_moments, moment_mip_chain,
+                      transform_mixture_moments, transform_moments)
 
-__all__ = ["LOBE_PRECISION_SCALE", "covariance", "d_far_field", "delta_moments", "far_field_lobe",
-           "far_field_scale", "lobe_precision", "moment_mip_chain", "symmetric_eigen2", "transform_moments"]
+__all__ = ["FLAT_DELTA", "LOBE_PRECISION_SCALE", "covariance", "d_far_field", "d_far_field_mixture", "delta_moments",
+           "far_field_lobe", "far_field_scale", "footprint_statistics", "lobe_precision", "mixture_moments",
+           "moment_mip_chain", "symmetric_eigen2", "transform_mixture_moments", "transform_moments"]

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from burnish.conformance.farfield import covariance, d_far_field, delta_moments, far_field_lobe, moment_mip_chain
+from burnish.conformance.farfield import covariance, d_far_field, far_field_lobe, mixture_moments, moment_mip_chain
 from burnish.conformance.model.lookup import bilinear
 from burnish.conformance.model.texels import clamp_delta, decode_texel, delta_from_normal
 from burnish.scene.model import (CLAMP_TO_EDGE, REPEAT, Instance, Light, Material, Primitive, ScratchedAnisotropy,
@@ -111,9 +111,9 @@ def test_farfield_at_minification_is_duller_and_closer_to_the_footprint_average(
     assert err_far <= 0.5 * err_mip, message
 
 
-def _model_moments(texels, scale, points, wrap=REPEAT):
-    """Float64 moments of Δ over each texel's cell of the bilinear reconstruction (points² samples,
-    conformance.model.lookup.bilinear and texels), averaged per texel: (H, W, 5)."""
+def _model_deltas(texels, scale, points, wrap=REPEAT):
+    """Float64 Δ at points² points of each texel's cell of the bilinear reconstruction
+    (conformance.model.lookup.bilinear and texels): (H, points, W, points, 2)."""
     h, w = texels.shape[:2]
     offsets = (np.arange(points) + 0.5) / points
     u = (np.arange(w)[:, None] + offsets[None, :]).reshape(-1) / w
@@ -121,25 +121,38 @@ def _model_moments(texels, scale, points, wrap=REPEAT):
     uv = np.stack(np.meshgrid(u, v), -1)
     field = bilinear(texels.astype(np.float64), uv, wrap, wrap)
     delta = clamp_delta(delta_from_normal(decode_texel(field, 16), scale))
-    first, second = delta_moments(delta)
-    both = np.concatenate((first, second), -1)
-    return both.reshape(h, points, w, points, 5).mean(axis=(1, 3))
+    return delta.reshape(h, points, w, points, 2)
+
+
+def _flat_scratch_map(seed=3, size=24):
+    """random_scratch_map with half of its texels flat (Δ = 0): the ladder's maps are half flat."""
+    texels = random_scratch_map(seed=seed, size=size)
+    rng = np.random.default_rng(seed + 1)
+    flat = rng.random((size, size)) < 0.5
+    texels[flat] = (32768, 32768, 65535)
+    return texels
 
 
 @pytest.mark.parametrize("wrap", [REPEAT, CLAMP_TO_EDGE])
 def test_moment_textures_match_the_model(wrap):
     """viewer.scratch_moments (float32, chunked, 4 × 4 reconstruction points per texel) against
-    the float64 model of the same moments, for both edge rules; float32 rounding of values ≤ 1
-    (2e-6). The stored texel rides along unchanged (the per-texel Δ of the far-field program).
-    Also: the reconstruction's variance is below the texels' (independent texels)."""
-    texels = random_scratch_map(seed=3, size=24)
+    the float64 model's mixture_moments (spec eq. (F11)) of the same points, for both edge rules,
+    on a map with half its texels flat; float32 rounding of values ≤ 1 (2e-6). The flat core's
+    share lies well below the flat texels' half (measured 0.135: a flat texel beside a scratched
+    one lends most of its cell to the reconstruction's ramp), and the rest's variance is below
+    its texels' (independent texels)."""
+    texels = _flat_scratch_map()
     a, b = scratch_moments(texels, 16, SCRATCH_SCALE, wrap == REPEAT, wrap == REPEAT)
-    want = _model_moments(texels, SCRATCH_SCALE, 4, wrap)
-    np.testing.assert_allclose(a[..., :3], texels / 65535.0, rtol=1e-7)
-    np.testing.assert_allclose(np.concatenate((a[..., 3:], b), -1), want, atol=2e-6)
-    texel_delta = clamp_delta(delta_from_normal(decode_texel(texels, 16), SCRATCH_SCALE))
+    assert a.shape[-1] == 4 and b.shape[-1] == 2
+    want = mixture_moments(_model_deltas(texels, SCRATCH_SCALE, 4, wrap)).mean(axis=(1, 3))
+    np.testing.assert_allclose(np.concatenate((a, b), -1), want, atol=2e-6)
+    share = want[..., 5].mean()
+    assert 0.05 < share < 0.3, share
     top = moment_mip_chain(want)[-1][0, 0]
-    assert covariance(top[:2], top[2:])[0] < 0.8 * np.var(texel_delta[..., 0])
+    mass = 1.0 - top[5]
+    texel_delta = clamp_delta(delta_from_normal(decode_texel(texels, 16), SCRATCH_SCALE))
+    rest = texel_delta[np.any(texels[..., :2] != 32768, axis=-1)]
+    assert covariance(top[:2] / mass, top[2:5] / mass)[0] < 0.8 * np.var(rest[:, 0])
 
 
 def test_far_field_falls_back_to_mip_above_the_memory_bound():
@@ -233,6 +246,53 @@ def test_farfield_glsl_matches_model_on_probes(ctx, programs, distribution, mode
     new_params, _, scale = far_field_lobe(distribution, params, rotation, sigma)
     np.testing.assert_allclose(got[:, 1:3], new_params, rtol=1e-4, atol=1e-6)
     np.testing.assert_allclose(got[:, 3], scale, rtol=1e-5)
+
+
+@pytest.mark.parametrize("distribution", ["ashikhmin-shirley", "ggx"])
+@pytest.mark.parametrize("mode, ec", [("linear", False), ("smooth", True)], ids=["linear", "smooth-ec"])
+def test_farfield_mixture_glsl_matches_model_on_probes(ctx, programs, distribution, mode, ec):
+    """footprintStatistics and D_FarFieldMixture of farfield.glsl (spec eq. (F12), (F13)) against
+    the float64 model (transform_mixture_moments, footprint_statistics, d_far_field_mixture): the
+    footprint's moments of random half-flat Δ sets, random blends (0 and 1 among them), texture
+    rotations and mirrors. Bound: 2e-3 relative on D plus 1e-5 of the probes' peak (float32
+    moments: Σ = m₂/m − μ² loses ~1e-7 absolute, on precisions up to 2e3), 1e-5 on c, μ, Σ."""
+    from burnish.conformance.farfield import d_far_field_mixture, footprint_statistics, transform_mixture_moments
+
+    rng = np.random.default_rng(12)
+    n = 48
+    moments = np.empty((n, 6))
+    for i in range(n):
+        flat = rng.uniform(-0.004, 0.004, (rng.integers(0, 40), 2))
+        rest = rng.normal(rng.uniform(-0.2, 0.2, 2), rng.uniform(0.02, 0.2, 2), (rng.integers(1, 40), 2))
+        moments[i] = mixture_moments(np.concatenate((flat, rest))).mean(0)
+    blend = rng.uniform(0.0, 1.0, n)
+    blend[:4], blend[4:8] = 0.0, 1.0
+    texel = rng.uniform(-0.4, 0.4, (n, 2))
+    uv_rotation = rng.uniform(-np.pi, np.pi, n)
+    signs = np.where(rng.random((n, 2)) < 0.5, -1.0, 1.0)
+    theta = rng.uniform(-np.pi, np.pi, n)
+    params = (np.column_stack((rng.uniform(10.0, 2000.0, n), rng.uniform(10.0, 200.0, n)))
+              if distribution == "ashikhmin-shirley" else rng.uniform(0.03, 0.5, (n, 2)))
+    p = rng.normal(0.0, 0.2, (n, 2))
+    p *= np.minimum(1.0, 0.9 / np.linalg.norm(p, axis=1))[:, None]
+    h = np.column_stack((p, np.sqrt(1.0 - np.sum(p * p, 1))))
+    turned = np.stack([transform_mixture_moments(moments[i], uv_rotation[i], signs[i]) for i in range(n)])
+    core, mu, sigma = footprint_statistics(turned, texel, blend)
+    want = d_far_field_mixture(h, core, mu, sigma, distribution, params, theta, mode, ec)
+    rows = np.zeros((5, n, 4), np.float32)
+    rows[0, :, :3], rows[0, :, 3] = h, blend
+    rows[1] = moments[:, :4]
+    rows[2, :, :2], rows[2, :, 2:] = moments[:, 4:], texel
+    rows[3, :, :2], rows[3, :, 2], rows[3, :, 3] = params, theta, uv_rotation
+    rows[4, :, :2] = signs
+    defines = (DISTRIBUTION_DEFINES[distribution], "MATERIAL_SCRATCHED_ANISOTROPY", f"DEFORMATION_{mode.upper()}",
+               "USE_SCRATCH_FARFIELD") + (("ENERGY_CONSERVING",) if ec else ())
+    got = run_pass(ctx, programs, defines, rows, shader="farfield_mixture_probe.frag")
+    assert np.all(np.isfinite(got)), "non-finite far-field output"
+    np.testing.assert_allclose(got[:, 1], core, atol=1e-5)
+    np.testing.assert_allclose(got[:, 2], mu[:, 0], atol=1e-5)
+    np.testing.assert_allclose(got[:, 3], sigma[:, 0], atol=1e-5)
+    np.testing.assert_allclose(got[:, 0], want, rtol=2e-3, atol=1e-5 * want.max())
 
 
 def test_farfield_covariance_guard_in_model_and_shader_agree():
