@@ -4,8 +4,9 @@
 // and the map (USE_IBL_MIS, the default). Diffuse (MATERIAL_DIFFUSE, materials with metallic < 1
 // somewhere): the same integral of f_d, spec eq. (16), over cosine-weighted directions (and, under
 // MIS, the map's), with its Fresnel weight 1 − F(VoH) at each direction's own half vector as the
-// model's brdf has it. A precomputed irradiance (SH9) cannot carry that weight, which depends on
-// l and v together, and its ringing around a sun made dark dielectrics 12 % too bright.
+// model's brdf has it. A precomputed irradiance cannot carry that weight, which depends on l and
+// v together; SH9 irradiance times 1 − F(NoV) was 11.7 % too bright on a dark dielectric under the
+// outdoor sun (1 − F(NoV) alone: 21.6 % too dark; SH9's ringing: 42 % too bright).
 
 #include "math.glsl"
 #include "lobe.glsl"
