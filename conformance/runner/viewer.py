@@ -8,14 +8,15 @@ reference's stratum centres, so both renderers evaluate the same sub-pixel point
 from __future__ import annotations
 
 #: Environment samples per shading point when a case does not say. Every environment case says
-#: 512, the viewer's default (burnish.viewer.renderer.DEFAULT_ENV_SAMPLES, multiple importance
+#: 256, the viewer's default (burnish.viewer.renderer.DEFAULT_ENV_SAMPLES, multiple importance
 #: sampling of lobe and map).
 DEFAULT_SAMPLES = 256
 
 
 #: Environment cases the unmodified viewer fails under the budget (case id → interior fail share
 #: measured; budget limit 0.5 %). Empty: the viewer at its default (multiple importance sampling of
-#: lobe and map, 512 samples) passes all 21. History: with filtered importance sampling it failed
+#: lobe and map) passes all 25 at 256 samples (interior fail shares 0-0.18 %, fig15-close-up-cam1-studio
+#: the highest; at 512, the cases' count until then, 0-0.08 %). History: with filtered importance sampling it failed
 #: 14 (issue 14); with MIS 512 six remained, all under the 19-stop studio map, where the stored
 #: references had 128 samples per pixel and rarely found the lamp through a sharp lobe's tail
 #: (heavy-tailed noise their variance estimate did not see: the reference was 0.4-0.55 of a
@@ -32,13 +33,16 @@ TEXTURE_FILTERINGS = ("bilinear-base-level", "trilinear")
 GL_LINEAR, GL_LINEAR_MIPMAP_LINEAR = 0x2601, 0x2703
 
 
-def render_case(case, programs=None, scene_hook=None, technique=None, texture_filtering="bilinear-base-level"):
+def render_case(case, programs=None, scene_hook=None, technique=None, texture_filtering="bilinear-base-level",
+                samples=None):
     """(H, W, 3) float32 linear radiance of ``case`` drawn by the viewer.
 
     programs : a ProgramCache to use (mutants pass one built on a modified shader folder)
     scene_hook : called with the loaded scene before drawing (mutants that corrupt the scene)
     technique : overrides the case's technique (mutants: naive normal mapping)
     texture_filtering : one of :data:`TEXTURE_FILTERINGS`
+    samples : environment samples per shading point in place of the case's ``viewer.samples``
+        (quick looks, the diagnosis; the verdict is meant for the case's own count)
     """
     from burnish.viewer.camera import choose_view
     from burnish.viewer.renderer import Renderer, RenderSettings, headless_context
@@ -55,7 +59,7 @@ def render_case(case, programs=None, scene_hook=None, technique=None, texture_fi
     width, height = case.size
     view = choose_view(scene, width / height, case.data["camera"])
     settings = RenderSettings(width, height, technique=technique or case.data["technique"],
-                              samples=case.data.get("viewer", {}).get("samples", DEFAULT_SAMPLES),
+                              samples=samples or case.data.get("viewer", {}).get("samples", DEFAULT_SAMPLES),
                               supersample=case.data["supersample"],
                               # at a distance (spec §6.7) the viewer filters the minified scratch map its own way
                               conformance_sampling=not trilinear and "footprint" not in case.data,
