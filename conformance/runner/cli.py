@@ -95,11 +95,14 @@ def _table(comparisons, seconds=None) -> str:
     return "\n".join(lines)
 
 
-def judge(cases, candidate_of, report=None, with_flip=True, stream=None, diagnose=False):
+def judge(cases, candidate_of, report=None, with_flip=True, stream=None, diagnose=False, seconds_of=None,
+          timed="rendering"):
     """Compare each case's candidate (``candidate_of(case)`` → (H, W, 3) or an exception) with its
     reference; print the table, write the report; returns the list of Comparisons. With
     ``diagnose``, a failing case is re-rendered in the known wrong configurations
-    (:func:`.diagnose.diagnose_by_rendering`) to name the likely cause."""
+    (:func:`.diagnose.diagnose_by_rendering`) to name the likely cause. The table's seconds are
+    ``seconds_of[id]`` where given (renders made beforehand), else the time ``candidate_of`` took,
+    and the summary line calls them ``timed``."""
     from .compare import Comparison, compare
     from .diagnose import diagnose_by_rendering
     from .references import load_reference
@@ -135,11 +138,15 @@ def judge(cases, candidate_of, report=None, with_flip=True, stream=None, diagnos
                 result.stats.setdefault("likely_causes", []).extend(causes)
         comparisons.append(result)
         images[case.id] = (ref.radiance, candidate)
+    seconds.update({k: v for k, v in (seconds_of or {}).items() if k in seconds})
+    for result in comparisons:
+        if "seconds" in result.stats:
+            result.stats["seconds"] = round(seconds[result.case], 3)
     print(_table(comparisons, seconds), file=stream)
     failed = [c.case for c in comparisons if not c.passed]
     total = sum(seconds.values())
     slowest = sorted(seconds, key=seconds.get, reverse=True)[:3]
-    print(f"{len(comparisons) - len(failed)}/{len(comparisons)} cases pass; {total:.1f} s rendering; slowest: "
+    print(f"{len(comparisons) - len(failed)}/{len(comparisons)} cases pass; {total:.1f} s {timed}; slowest: "
           + ", ".join(f"{k} {seconds[k]:.1f} s" for k in slowest), file=stream)
     if report is not None:
         from .report import write_report
@@ -223,8 +230,9 @@ def _run(args) -> int:
     cases = _select([args.cases] if args.cases else [])
     with tempfile.TemporaryDirectory(prefix="burnish-conform-") as tmp:
         folder = Path(args.output) if args.output else Path(tmp)
-        render_cases(cases, folder)
-        return _finish(judge(cases, lambda case: read_candidate(folder, case.id), args.report, not args.no_flip))
+        rendered = render_cases(cases, folder)
+        return _finish(judge(cases, lambda case: read_candidate(folder, case.id), args.report, not args.no_flip,
+                             seconds_of=rendered))
 
 
 def read_candidate(folder: Path, case_id: str):
@@ -252,7 +260,7 @@ def _check(args) -> int:
         raise UsageError(f"no case of the claim {' + '.join(claim)} matches {args.cases!r}")
     print(f"claim: {' + '.join(claim)} ({len(cases)} cases)")
     return _finish(judge(cases, lambda case: read_candidate(folder, case.id), args.report, not args.no_flip,
-                         diagnose=not args.no_diagnose))
+                         diagnose=not args.no_diagnose, timed="reading the images"))
 
 
 def _regenerate(args) -> int:
