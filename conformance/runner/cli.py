@@ -49,11 +49,13 @@ def register(subparsers) -> None:
                         default="bilinear-base-level",
                         help="bilinear-base-level (spec §6.5, default) or trilinear mipmapping (fails; "
                              "for the diagnosis)")
+    _samples(render)
     render.set_defaults(func=_render)
     run = sub.add_parser("run", help="render every case with the reference viewer and check it",
                          epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     run.add_argument("--cases", metavar="GLOB", help="case ids to run (default: all, USD twins included)")
     run.add_argument("-o", "--output", metavar="DIR", help="keep the rendered ID.exr here (default: a temporary folder)")
+    _samples(run)
     _report(run)
     run.set_defaults(func=_run)
     check = sub.add_parser("check", help="judge a folder of images rendered by any engine",
@@ -77,6 +79,12 @@ def register(subparsers) -> None:
     regen.set_defaults(func=_regenerate)
 
 
+def _samples(parser):
+    parser.add_argument("--samples", type=int, metavar="N",
+                        help="the viewer's environment samples per shading point in place of each case's "
+                             "viewer.samples (to try another count; environment cases only)")
+
+
 def _report(parser):
     parser.add_argument("--report", metavar="DIR", help="write results.json and index.html (+ PNGs) here")
     parser.add_argument("--no-flip", action="store_true", help=argparse.SUPPRESS)
@@ -95,11 +103,14 @@ def _table(comparisons, seconds=None) -> str:
     return "\n".join(lines)
 
 
-def judge(cases, candidate_of, report=None, with_flip=True, stream=None, diagnose=False):
+def judge(cases, candidate_of, report=None, with_flip=True, stream=None, diagnose=False, seconds_of=None,
+          timed="rendering"):
     """Compare each case's candidate (``candidate_of(case)`` → (H, W, 3) or an exception) with its
     reference; print the table, write the report; returns the list of Comparisons. With
     ``diagnose``, a failing case is re-rendered in the known wrong configurations
-    (:func:`.diagnose.diagnose_by_rendering`) to name the likely cause."""
+    (:func:`.diagnose.diagnose_by_rendering`) to name the likely cause. The table's seconds are
+    ``seconds_of[id]`` where given (renders made beforehand), else the time ``candidate_of`` took,
+    and the summary line calls them ``timed``."""
     from .compare import Comparison, compare
     from .diagnose import diagnose_by_rendering
     from .references import load_reference
@@ -129,17 +140,22 @@ def judge(cases, candidate_of, report=None, with_flip=True, stream=None, diagnos
                 return compare(case.id, image, candidate, ref.coverage, case.tolerance, ref.variance,
                                with_flip=False).stats["fail_share_interior"]
 
-            causes = diagnose_by_rendering(case, candidate, result.stats["fail_share_interior"], share_against)
+            causes = diagnose_by_rendering(case, candidate, result.stats["fail_share_interior"], share_against,
+                                           reference=ref.radiance)
             if causes:
                 result.reasons.append("likely cause: " + " | ".join(causes))
                 result.stats.setdefault("likely_causes", []).extend(causes)
         comparisons.append(result)
         images[case.id] = (ref.radiance, candidate)
+    seconds.update({k: v for k, v in (seconds_of or {}).items() if k in seconds})
+    for result in comparisons:
+        if "seconds" in result.stats:
+            result.stats["seconds"] = round(seconds[result.case], 3)
     print(_table(comparisons, seconds), file=stream)
     failed = [c.case for c in comparisons if not c.passed]
     total = sum(seconds.values())
     slowest = sorted(seconds, key=seconds.get, reverse=True)[:3]
-    print(f"{len(comparisons) - len(failed)}/{len(comparisons)} cases pass; {total:.1f} s rendering; slowest: "
+    print(f"{len(comparisons) - len(failed)}/{len(comparisons)} cases pass; {total:.1f} s {timed}; slowest: "
           + ", ".join(f"{k} {seconds[k]:.1f} s" for k in slowest), file=stream)
     if report is not None:
         from .report import write_report
@@ -189,8 +205,10 @@ def _list(args) -> int:
     return 0
 
 
-def render_cases(cases, folder: Path, technique=None, texture_filtering="bilinear-base-level", stream=None):
-    """Render ``cases`` with the reference viewer into ``folder``/ID.exr; returns {id: seconds}."""
+def render_cases(cases, folder: Path, technique=None, texture_filtering="bilinear-base-level", stream=None,
+                 samples=None):
+    """Render ``cases`` with the reference viewer into ``folder``/ID.exr; returns {id: seconds}.
+    samples : environment samples in place of each case's ``viewer.samples`` (None: the case's)."""
     from burnish.exr import write_exr
 
     from .viewer import render_case
@@ -200,7 +218,7 @@ def render_cases(cases, folder: Path, technique=None, texture_filtering="bilinea
     seconds = {}
     for number, case in enumerate(cases, 1):
         start = time.perf_counter()
-        image = render_case(case, technique=technique, texture_filtering=texture_filtering)
+        image = render_case(case, technique=technique, texture_filtering=texture_filtering, samples=samples)
         write_exr(folder / f"{case.id}.exr", image, error=UsageError)
         seconds[case.id] = time.perf_counter() - start
         print(f"[{number}/{len(cases)}] {case.id}: {seconds[case.id]:.1f} s", file=stream, flush=True)
@@ -210,7 +228,8 @@ def render_cases(cases, folder: Path, technique=None, texture_filtering="bilinea
 def _render(args) -> int:
     cases = _select(args.patterns)
     folder = Path(args.output)
-    seconds = render_cases(cases, folder, args.technique, args.texture_filtering)
+    _check_samples(args.samples)
+    seconds = render_cases(cases, folder, args.technique, args.texture_filtering, samples=args.samples)
     print(f"wrote {len(cases)} image(s) to {folder} in {sum(seconds.values()):.1f} s; "
           f"judge them with: burnish conform check {folder}" + (" --level usd --level punctual --level environment"
                                                                 if any(c.original for c in cases) else ""))
@@ -223,8 +242,15 @@ def _run(args) -> int:
     cases = _select([args.cases] if args.cases else [])
     with tempfile.TemporaryDirectory(prefix="burnish-conform-") as tmp:
         folder = Path(args.output) if args.output else Path(tmp)
-        render_cases(cases, folder)
-        return _finish(judge(cases, lambda case: read_candidate(folder, case.id), args.report, not args.no_flip))
+        _check_samples(args.samples)
+        rendered = render_cases(cases, folder, samples=args.samples)
+        return _finish(judge(cases, lambda case: read_candidate(folder, case.id), args.report, not args.no_flip,
+                             seconds_of=rendered))
+
+
+def _check_samples(samples):
+    if samples is not None and samples < 1:
+        raise UsageError(f"--samples {samples}: must be at least 1")
 
 
 def read_candidate(folder: Path, case_id: str):
@@ -252,7 +278,7 @@ def _check(args) -> int:
         raise UsageError(f"no case of the claim {' + '.join(claim)} matches {args.cases!r}")
     print(f"claim: {' + '.join(claim)} ({len(cases)} cases)")
     return _finish(judge(cases, lambda case: read_candidate(folder, case.id), args.report, not args.no_flip,
-                         diagnose=not args.no_diagnose))
+                         diagnose=not args.no_diagnose, timed="reading the images"))
 
 
 def _regenerate(args) -> int:
