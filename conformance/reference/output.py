@@ -6,6 +6,9 @@ then a rename, so a reader never sees half a file):
 - ``NAME.exr``: linear radiance, RGB float32 (ZIP compression);
 - ``NAME.variance.exr``: the per-pixel variance of the Monte Carlo estimate, RGB float32
   (only for Monte Carlo renders);
+- ``NAME.plain-variance.exr``: the variance a plain Monte Carlo estimate (independent samples,
+  the same strategies) would have at the same samples per pixel, RGB float32 (only for Monte
+  Carlo renders; ``conform check`` allows a candidate this much noise);
 - ``NAME.coverage.png``: 8-bit grey, 0 background, 1 edge, 2 interior (the values of
   :data:`~.render.BACKGROUND`, :data:`~.render.EDGE`, :data:`~.render.INTERIOR`);
 - ``NAME.json``: the metadata (options, sample counts, wall time, code hash).
@@ -24,11 +27,13 @@ import numpy as np
 from burnish.outputs import write_atomic
 from burnish.png import read_png, write_png
 
-SUFFIXES = {"radiance": ".exr", "variance": ".variance.exr", "coverage": ".coverage.png", "metadata": ".json"}
+SUFFIXES = {"radiance": ".exr", "variance": ".variance.exr", "plain_variance": ".plain-variance.exr",
+            "coverage": ".coverage.png", "metadata": ".json"}
 
 
 def write(result, folder, name) -> dict:
-    """Write a :class:`~.render.ReferenceImage` as NAME.exr, NAME.variance.exr, NAME.coverage.png, NAME.json.
+    """Write a :class:`~.render.ReferenceImage` as NAME.exr, NAME.variance.exr, NAME.plain-variance.exr,
+    NAME.coverage.png, NAME.json.
 
     Returns {"radiance": path, ...} of the files written.
     """
@@ -37,12 +42,16 @@ def write(result, folder, name) -> dict:
         raise FileNotFoundError(f"{folder}: no such folder")
     paths = {key: folder / f"{name}{suffix}" for key, suffix in SUFFIXES.items()}
     write_exr(paths["radiance"], result.radiance, {"burnish:kind": "radiance"})
-    if result.variance is not None:
-        write_exr(paths["variance"], result.variance, {"burnish:kind": "variance of the pixel estimate"})
-    else:
-        paths.pop("variance")
-        if (folder / f"{name}{SUFFIXES['variance']}").exists():   # a stale one from a Monte Carlo run
-            os.unlink(folder / f"{name}{SUFFIXES['variance']}")
+    kinds = {"variance": "variance of the pixel estimate",
+             "plain_variance": "variance of a plain Monte Carlo estimate at the same samples"}
+    for key, kind in kinds.items():
+        pixels = getattr(result, key)
+        if pixels is not None:
+            write_exr(paths[key], pixels, {"burnish:kind": kind})
+        else:
+            paths.pop(key)
+            if (folder / f"{name}{SUFFIXES[key]}").exists():   # a stale one from a Monte Carlo run
+                os.unlink(folder / f"{name}{SUFFIXES[key]}")
     write_png(paths["coverage"], np.ascontiguousarray(result.coverage, np.uint8))
     text = json.dumps(result.metadata, indent=1, sort_keys=True) + "\n"
     write_atomic(paths["metadata"], text.encode("utf-8"))

@@ -7,17 +7,22 @@ directly (exact, no Monte Carlo) or black. The pixel is the mean over its sub-pi
 
 Determinism: the image is cut into square tiles (:data:`TILE` pixels a side, smaller when the
 sample count is so high that a tile's random numbers would pass :data:`TILE_SAMPLES`); tile k
-draws all its random numbers up front from ``SeedSequence(seed, spawn_key=(k,))``, one block
-per sub-pixel ray, before any grouping by material. The result depends on the seed, the
+draws all its random numbers up front from ``SeedSequence(seed, spawn_key=(k,))`` (the digital
+shifts of :func:`.sequences.replicated_uniforms`), one block per sub-pixel ray, before any
+grouping by material. The result depends on the seed, the
 options and the scene only, never on the number of workers or on the order tiles finish.
 
 Outputs, per pixel
 ------------------
 - ``radiance`` (H, W, 3) float64, linear.
 - ``variance`` (H, W, 3) float64, the variance of the pixel's Monte Carlo estimate given the
-  fixed sub-pixel pattern: Σ_j occlusion_j² · s_j² / K over its N² sub-pixel rays, divided by
-  N⁴ (s_j² the sample variance of the K samples of ray j); None when nothing is Monte Carlo
-  (no environment).
+  fixed sub-pixel pattern: Σ_j occlusion_j² · v_j over its N² sub-pixel rays, divided by N⁴
+  (v_j the variance of ray j's estimate, from its independent replicates: :mod:`.sequences`);
+  None when nothing is Monte Carlo (no environment).
+- ``plain_variance`` (H, W, 3) float64, the same with v_j = s_j² / K (s_j² the sample variance
+  of ray j's K samples): what a plain Monte Carlo estimator with independent samples and the same
+  strategies would have at the same samples per pixel, the noise ``conform check`` allows a
+  candidate; None without an environment.
 - ``coverage`` (H, W) uint8: :data:`BACKGROUND` (no sub-pixel ray hit), :data:`INTERIOR` (all
   hit the same primitive, with geometric normals within :data:`CREASE_DEGREES` of each other)
   or :data:`EDGE` (anything else: a silhouette, two primitives, a crease such as a cube's edge).
@@ -41,6 +46,7 @@ from .environment import EnvironmentMap
 from .geometry import intersect, prepare_geometry
 from .surface import interpolate
 from .materials import PreparedMaterial, core_normal, material_inputs
+from .sequences import samples_per_ray, replicated_uniforms, replicates_for
 from .shading import STRATEGIES, environment_radiance, punctual_radiance, shading_frame, to_tangent
 
 BACKGROUND, EDGE, INTERIOR = 0, 1, 2
@@ -64,6 +70,7 @@ class ReferenceImage:
     variance: np.ndarray | None
     coverage: np.ndarray
     metadata: dict = field(default_factory=dict)
+    plain_variance: np.ndarray | None = None
 
 
 @dataclass
@@ -95,7 +102,8 @@ def render(scene, *, camera=None, size=(64, 64), supersample=4, env_samples=64, 
     size : (W, H) in pixels
     supersample : N, for N × N sub-pixel rays per pixel
     env_samples : Monte Carlo samples per pixel for the environment, spread over the N² rays
-        (rounded up to a multiple of N², at least 2 per ray); ignored without an environment
+        (rounded up to a multiple of N², at least 2 per ray, and per ray to a multiple of the
+        replicates, :func:`.sequences.samples_per_ray`); ignored without an environment
     seed : int, the random streams' seed
     technique : "mdf" (the spec), "normal-map" (the paper's naive baseline) or "none" (no scratches)
     workers : processes to use (1: this process)
@@ -126,7 +134,7 @@ def render(scene, *, camera=None, size=(64, 64), supersample=4, env_samples=64, 
     if environment is not None:
         if not (isinstance(env_samples, (int, np.integer)) and env_samples >= 1):
             raise ValueError(f"env_samples must be an integer ≥ 1, not {env_samples!r}")
-        samples = max(MIN_SAMPLES_PER_RAY, -(-int(env_samples) // rays_per_pixel))
+        samples = samples_per_ray(max(MIN_SAMPLES_PER_RAY, -(-int(env_samples) // rays_per_pixel)))
     geometry = prepare_geometry(scene)
     materials = {None: PreparedMaterial(SceneMaterial(name="default"))}   # glTF's default material
     for index, material in enumerate(scene.materials):
@@ -140,6 +148,7 @@ def render(scene, *, camera=None, size=(64, 64), supersample=4, env_samples=64, 
     tiles = [(ty, tx) for ty in range(0, height, side) for tx in range(0, width, side)]
     radiance = np.zeros((height, width, 3))
     variance = np.zeros((height, width, 3))
+    plain_variance = np.zeros((height, width, 3))
     coverage = np.zeros((height, width), np.uint8)
     bar = None
     if progress:
@@ -148,9 +157,10 @@ def render(scene, *, camera=None, size=(64, 64), supersample=4, env_samples=64, 
         # delay: renders shorter than a second show no bar; disable=None: only on a terminal.
         bar = tqdm(total=len(tiles), desc="reference", unit="tile", leave=False, delay=1.0, disable=None)
     try:
-        for (ty, tx), (rad, var, cov) in zip(tiles, _run_tiles(job, tiles, workers)):
+        for (ty, tx), (rad, var, plain, cov) in zip(tiles, _run_tiles(job, tiles, workers)):
             radiance[ty:ty + side, tx:tx + side] = rad
             variance[ty:ty + side, tx:tx + side] = var
+            plain_variance[ty:ty + side, tx:tx + side] = plain
             coverage[ty:ty + side, tx:tx + side] = cov
             if bar is not None:
                 bar.update(1)
@@ -168,6 +178,8 @@ def render(scene, *, camera=None, size=(64, 64), supersample=4, env_samples=64, 
         "env_samples_per_pixel": samples * rays_per_pixel,
         "strategies": list(_strategies(job, True)) if samples else [],   # cosine only where metallic < 1
         "mis": "power heuristic, beta 2, one direction per strategy per sample" if samples else None,
+        "sampler": (f"Sobol' (Joe & Kuo) points with random digital shifts, {replicates_for(samples)} independent "
+                    f"replicates of {samples // replicates_for(samples)} per ray") if samples else None,
         "environment_peak": None if environment is None else round(environment.peak, 3),
         "seed": int(seed),
         "technique": technique,
@@ -188,7 +200,8 @@ def render(scene, *, camera=None, size=(64, 64), supersample=4, env_samples=64, 
         "source": scene.source,
         "warnings": _warnings(scene),
     }
-    return ReferenceImage(radiance, variance if samples else None, coverage, metadata)
+    return ReferenceImage(radiance, variance if samples else None, coverage, metadata,
+                          plain_variance if samples else None)
 
 
 def _run_tiles(job, tiles, workers):
@@ -246,6 +259,7 @@ def _render_tile(tile):
     count = len(px)
     value = np.zeros((count, 3))
     var = np.zeros((count, 3))
+    plain = np.zeros((count, 3))
     owner = np.full(count, -1, np.int64)
     owner[hits.hit] = job.geometry.instance[hits.triangle[hits.hit]]
     normals = np.zeros((count, 3))
@@ -254,7 +268,8 @@ def _render_tile(tile):
     if job.samples:
         tile_index = (ty // side) * (-(-width // side)) + tx // side
         rng = np.random.default_rng(np.random.SeedSequence(job.seed, spawn_key=(tile_index,)))
-        u = rng.random((count, job.samples, len(STRATEGIES), 2))
+        u = replicated_uniforms(rng, count, job.samples, 2 * len(STRATEGIES)).reshape(
+            count, job.samples, len(STRATEGIES), 2)
         missed = ~hits.hit
         value[missed] = job.environment.radiance(unit_dir[missed])
     for instance in np.unique(owner[owner >= 0]):
@@ -262,11 +277,12 @@ def _render_tile(tile):
         batch = max(1, BATCH_SAMPLES // max(job.samples, 1))
         for begin in range(0, len(rows), batch):
             part = rows[begin:begin + batch]
-            value[part], var[part], normals[part] = _shade(job, int(instance), part, hits, unit_dir,
-                                                            None if u is None else u[part])
+            value[part], var[part], plain[part], normals[part] = _shade(job, int(instance), part, hits, unit_dir,
+                                                                         None if u is None else u[part])
     rad = value.reshape(th, tw, s, 3).mean(axis=2)
     pixel_var = var.reshape(th, tw, s, 3).sum(axis=2) / (s * s)
-    return rad, pixel_var, _coverage(owner.reshape(th, tw, s), normals.reshape(th, tw, s, 3))
+    pixel_plain = plain.reshape(th, tw, s, 3).sum(axis=2) / (s * s)
+    return rad, pixel_var, pixel_plain, _coverage(owner.reshape(th, tw, s), normals.reshape(th, tw, s, 3))
 
 
 def _shade(job, instance, rows, hits, unit_dir, u):
@@ -283,15 +299,17 @@ def _shade(job, instance, rows, hits, unit_dir, u):
     value = inputs.emissive + punctual_radiance(job.lights, surface.position, frame, v, material, inputs.delta,
                                                 job.technique)
     var = np.zeros_like(value)
+    plain = np.zeros_like(value)
     if u is not None:
         strategies = _strategies(job, bool(np.any(inputs.metallic < 1.0)))
-        mean, variance = environment_radiance(job.environment, frame, v, material, inputs.delta, job.technique,
-                                              u, strategies)
+        mean, variance, plain_variance = environment_radiance(job.environment, frame, v, material, inputs.delta,
+                                                              job.technique, u, strategies)
         occlusion = inputs.occlusion[:, None]
         value = value + occlusion * mean
         var = occlusion * occlusion * variance
+        plain = occlusion * occlusion * plain_variance
     facing = np.where(front, 1.0, -1.0)[:, None] * surface.geometric
-    return value, var, facing
+    return value, var, plain, facing
 
 
 def _coverage(owner, normals):

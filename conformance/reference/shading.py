@@ -28,7 +28,11 @@ direction each per Monte Carlo sample:
   ``normal-map`` technique), for the diffuse term, when any point of the batch has metallic < 1.
 
 Each sample's value is the sum of the strategies' weighted contributions; the estimate is the
-mean over K samples and its variance the sample variance over K (ddof 1) divided by K.
+mean over K samples. Its variance comes from the spread of the means of the R independent
+replicates the K samples form (:mod:`.sequences`: randomized quasi-Monte Carlo); beside it, the
+variance a plain Monte Carlo estimator (independent samples, the same strategies and weights)
+would have at K samples, the samples' own variance over K, is what ``conform check`` allows a
+candidate's noise (conformance/README.md, "Tolerances").
 There is no visibility: geometry does not shadow the environment (the GL viewer has none).
 """
 
@@ -41,6 +45,7 @@ from burnish.conformance.model.frame import shading_frame as model_frame
 from burnish.conformance.model.sampling import Sampler, pdf_deformed, sample_deformed
 
 from .lights import light_irradiance
+from .sequences import replicate_variance
 
 #: MIS strategies in the order their random numbers are laid out.
 STRATEGIES = ("lobe", "env", "cosine")
@@ -166,12 +171,14 @@ def environment_radiance(env, frame, v, material, delta, technique, u, strategie
     material : FieldMaterial for the n points
     delta : (n, 2) clamped Δ
     technique : one of TECHNIQUES
-    u : (n, K, len(STRATEGIES), 2) uniform random numbers in [0, 1)
+    u : (n, K, len(STRATEGIES), 2) uniform random numbers in [0, 1), K samples in independent
+        replicates as :func:`.sequences.replicated_uniforms` lays them out
     strategies : the subset of :data:`STRATEGIES` to use
 
     Returns
     -------
-    mean, variance : (n, 3) float64, the estimate and the variance of that estimate
+    mean, variance, plain_variance : (n, 3) float64, the estimate, the variance of that estimate
+        (from the replicates), and the variance of a plain Monte Carlo estimate at K samples
     """
     if technique not in TECHNIQUES:
         raise ValueError(f"technique {technique!r} is not one of {TECHNIQUES}")
@@ -225,8 +232,9 @@ def environment_radiance(env, frame, v, material, delta, technique, u, strategie
         scale = np.where(pdf_self > 0.0, weight * cosine / np.where(pdf_self > 0.0, pdf_self, 1.0), 0.0)
         total += f * radiance * scale[..., None]
     mean = total.mean(axis=1)
-    variance = total.var(axis=1, ddof=1) / samples if samples > 1 else np.zeros_like(mean)
-    return mean, variance
+    if samples < 2:
+        return mean, np.zeros_like(mean), np.zeros_like(mean)
+    return mean, replicate_variance(total), total.var(axis=1, ddof=1) / samples
 
 
 def _cosine_hemisphere(u):

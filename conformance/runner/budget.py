@@ -13,9 +13,13 @@ A pixel channel with reference r passes when
     |c − r| ≤ Σ_parts (abs + rel·|r|) + k·sqrt(var_ref + var_cand)
 
 where the sum runs over every part that applies to the pixel's coverage class (``edgeCoverage``
-only on edge pixels) and the last term is ``referenceNoise`` (var_cand is taken equal to var_ref:
-an engine rendering the case with a comparable budget). No part is an implementation's measured
-error: each states a latitude of the contract (conformance/README.md, "Tolerances").
+only on edge pixels) and the last term is ``referenceNoise``: var_ref is the variance of the
+reference's own estimate (randomized QMC, from independent replicates), var_cand the variance a
+plain Monte Carlo estimator with the reference's strategies has at the case's samples per pixel
+(the reference's ``plain-variance`` image): an engine rendering the case with a comparable
+budget. Without a plain variance (constructed tests), var_cand is taken equal to var_ref.
+No part is an implementation's measured error: each states a latitude of the contract
+(conformance/README.md, "Tolerances").
 
 ``tolerance.failShare`` then bounds the share of failing pixels per class, and optional
 ``tolerance.regions`` replace the per-pixel test inside a box by a test of the box's mean (for
@@ -50,10 +54,11 @@ def linear_terms(tolerance: dict, edge: bool) -> tuple[float, float]:
     return absolute, relative
 
 
-def allowance(reference, variance, tolerance: dict, is_edge) -> np.ndarray:
+def allowance(reference, variance, tolerance: dict, is_edge, candidate_variance=None) -> np.ndarray:
     """The per-channel bound (H, W, 3) of the module docstring.
 
-    reference : (H, W, 3); variance : (H, W, 3) or None; is_edge : (H, W) bool.
+    reference : (H, W, 3); variance : (H, W, 3) or None (var_ref); is_edge : (H, W) bool;
+    candidate_variance : (H, W, 3) or None (var_cand; None: equal to var_ref).
     """
     a_in, r_in = linear_terms(tolerance, edge=False)
     a_edge, r_edge = linear_terms(tolerance, edge=True)
@@ -61,7 +66,8 @@ def allowance(reference, variance, tolerance: dict, is_edge) -> np.ndarray:
     bound = np.where(edge, a_edge, a_in) + np.where(edge, r_edge, r_in) * np.abs(reference)
     if variance is not None:
         k = tolerance["parts"][NOISE]["k"]
-        bound = bound + k * np.sqrt(2.0 * np.maximum(variance, 0.0))
+        cand = variance if candidate_variance is None else candidate_variance
+        bound = bound + k * np.sqrt(np.maximum(variance, 0.0) + np.maximum(cand, 0.0))
     return bound
 
 

@@ -116,11 +116,11 @@ def flip_map(reference: np.ndarray, candidate: np.ndarray) -> tuple[np.ndarray, 
     return error_map, float(mean)
 
 
-def allowance(reference, variance, tolerance, coverage) -> np.ndarray:
+def allowance(reference, variance, tolerance, coverage, candidate_variance=None) -> np.ndarray:
     """The per-channel bound (H, W, 3) of the module docstring."""
     from .budget import allowance as budget_allowance
 
-    return budget_allowance(reference, variance, tolerance, coverage == EDGE)
+    return budget_allowance(reference, variance, tolerance, coverage == EDGE, candidate_variance)
 
 
 def region_masks(tolerance: dict, shape) -> list:
@@ -135,12 +135,14 @@ def region_masks(tolerance: dict, shape) -> list:
 
 
 def compare(case_id: str, reference, candidate, coverage, tolerance: dict, variance=None,
-            with_flip: bool = True) -> Comparison:
+            with_flip: bool = True, candidate_variance=None) -> Comparison:
     """Judge ``candidate`` against ``reference`` with a case's ``tolerance``.
 
     reference, candidate : (H, W, 3) linear radiance (extra channels are ignored)
     coverage : (H, W) uint8 (0 background, 1 edge, 2 interior)
     variance : (H, W, 3) of the reference's pixel estimate, or None (deterministic case)
+    candidate_variance : (H, W, 3), the noise allowed the candidate (the reference's plain
+        variance, runner/budget.py), or None for var_cand = variance
     """
     from .budget import missing_parts
     from .diagnose import diagnose
@@ -162,7 +164,7 @@ def compare(case_id: str, reference, candidate, coverage, tolerance: dict, varia
     missing = missing_parts(tolerance, variance is not None)
     if missing:
         raise ValueError(f"{case_id}: tolerance.parts lacks {', '.join(missing)}")
-    bound = allowance(reference, variance, tolerance, coverage)
+    bound = allowance(reference, variance, tolerance, coverage, candidate_variance)
     diff = np.abs(candidate - reference)
     ratio = diff / np.maximum(bound, 1e-30)
     fail = np.any(diff > bound, axis=-1)

@@ -1,7 +1,9 @@
 """Stored references (``conformance/references/``): reading them and making them.
 
-Each case ``ID`` has ``ID.exr`` (linear radiance, RGB float32, ZIP), ``ID.variance.exr`` (Monte
-Carlo cases), ``ID.coverage.png`` and ``ID.json`` (the reference renderer's metadata plus the
+Each case ``ID`` has ``ID.exr`` (linear radiance, RGB float32, ZIP), ``ID.variance.exr`` and
+``ID.plain-variance.exr`` (Monte Carlo cases: the variance of the reference's estimate, and the
+noise a plain Monte Carlo candidate at the case's samples has, runner/budget.py),
+``ID.coverage.png`` and ``ID.json`` (the reference renderer's metadata plus the
 case's parameter digest). Only the CPU reference renderer writes them (:func:`regenerate_case`).
 """
 
@@ -21,10 +23,12 @@ class StoredReference:
     variance: np.ndarray | None
     coverage: np.ndarray
     metadata: dict
+    plain_variance: np.ndarray | None = None
 
 
 def reference_paths(case_id, folder=REFERENCES_DIR):
     return {"radiance": folder / f"{case_id}.exr", "variance": folder / f"{case_id}.variance.exr",
+            "plain_variance": folder / f"{case_id}.plain-variance.exr",
             "coverage": folder / f"{case_id}.coverage.png", "metadata": folder / f"{case_id}.json"}
 
 
@@ -39,11 +43,14 @@ def load_reference(case, folder=REFERENCES_DIR) -> StoredReference:
             raise UsageError(f"{case.id}: no stored reference {paths[key].name}; run burnish conform regenerate "
                              f"--cases {case.id}")
     metadata = json.loads(paths["metadata"].read_text())
-    variance = read_exr(paths["variance"])[..., :3] if case.monte_carlo else None
-    if case.monte_carlo and variance is None:
-        raise UsageError(f"{case.id}: Monte Carlo case without {paths['variance'].name}")
-    return StoredReference(read_exr(paths["radiance"])[..., :3], variance, read_coverage(paths["coverage"]),
-                           metadata)
+    variances = {}
+    for key in ("variance", "plain_variance") if case.monte_carlo else ():
+        if not paths[key].is_file():
+            raise UsageError(f"{case.id}: Monte Carlo case without {paths[key].name}; run burnish conform "
+                             f"regenerate --cases {case.id}")
+        variances[key] = read_exr(paths[key])[..., :3]
+    return StoredReference(read_exr(paths["radiance"])[..., :3], variances.get("variance"),
+                           read_coverage(paths["coverage"]), metadata, variances.get("plain_variance"))
 
 
 def is_current(case, folder=REFERENCES_DIR) -> bool:

@@ -46,7 +46,8 @@ def _render(case, scratch_filter):
 
 def _judge(case, image):
     ref = load_reference(case)
-    return compare(case.id, ref.radiance, image, ref.coverage, case.tolerance, ref.variance, with_flip=False)
+    return compare(case.id, ref.radiance, image, ref.coverage, case.tolerance, ref.variance, with_flip=False,
+                   candidate_variance=ref.plain_variance)
 
 
 def test_distance_cases_have_a_footprint_and_boxes_that_tile_the_image():

@@ -217,12 +217,39 @@ def test_tiles_shrink_only_for_huge_sample_counts():
 
 
 def test_variance_halves_when_samples_double():
+    """The plain Monte Carlo variance (what a candidate is allowed) follows 1/N; the estimate's own
+    (randomized QMC, from replicates) falls at least as fast: 3.8× from 32 to 64 samples here."""
     material = Material(metallic=0.0, scratched=ScratchedAnisotropy(exponents=(100.0, 20.0),
                                                                     scratch=scratch_ref((0.2, 0.1))))
     scene = quad_scene(material, uniform_environment())
-    variances = [render(scene, camera=view_camera(60.0), size=(SIZE, SIZE), supersample=1, env_samples=n,
-                        workers=1).variance.mean() for n in (32, 64)]
-    assert variances[0] / variances[1] == pytest.approx(2.0, rel=0.2)
+    results = [render(scene, camera=view_camera(60.0), size=(SIZE, SIZE), supersample=1, env_samples=n,
+                      workers=1) for n in (32, 64)]
+    plain = [r.plain_variance.mean() for r in results]
+    own = [r.variance.mean() for r in results]
+    assert plain[0] / plain[1] == pytest.approx(2.0, rel=0.2)
+    assert own[0] / own[1] > 2.0 * 0.8          # 0.8: the same latitude as the 1/N check above
+
+
+def test_replicate_variance_is_calibrated_and_below_the_plain_one():
+    """Over the image, the squared error against a 32× larger render matches the variance the
+    replicates report (σ neither over- nor understated; the mean of err²/σ̂² per pixel would not
+    be 1 but ν/(ν − 2) with ν = 7 degrees of freedom), and the stratified points beat independent ones: on this
+    smooth integrand (a gamma-noise sky through a scratched lobe, 64 samples in 8 replicates of 8)
+    the replicates' variance is under ¾ of the plain Monte Carlo variance at the same samples
+    (measured 0.57; the gain grows with the points per replicate)."""
+    material = Material(metallic=0.3, scratched=ScratchedAnisotropy(exponents=(60.0, 15.0),
+                                                                    scratch=scratch_ref((0.25, -0.1))))
+    rng = np.random.default_rng(11)
+    env = Environment(image=(0.2 + rng.gamma(2.0, 0.5, (16, 32, 3))).astype(np.float32))
+    scene = quad_scene(material, env)
+    options = dict(camera=view_camera(50.0), size=(24, 24), supersample=1, workers=1)
+    estimate = render(scene, env_samples=64, seed=1, **options)
+    truth = render(scene, env_samples=2048, seed=2, **options)
+    ratio = np.mean((estimate.radiance - truth.radiance) ** 2) / np.mean(estimate.variance + truth.variance)
+    # 24² pixels, each channel's squared error an independent draw (channels of a pixel are
+    # correlated: ~600 independent values): their mean is within ±0.2 of the variance at > 3σ.
+    assert 0.8 < ratio < 1.25, ratio
+    assert estimate.variance.mean() < 0.75 * estimate.plain_variance.mean()
 
 
 def test_same_seed_same_bytes_and_workers_do_not_matter():
