@@ -29,9 +29,11 @@ ESTIMATOR = {"abs": 0.0, "rel": 0.05, "reason": (
     "filtered importance sampling at a few hundred samples on the cases' lobes (Křivánek & Colbert 2008); a split-"
     "sum prefiltered approximation on anisotropic, deformed lobes does not")}
 NOISE = {"k": 4.0, "reason": (
-    "z-test against the reference's own Monte Carlo noise: k = 4 per channel on √(var_ref + var_cand) with var_cand "
-    "taken equal to var_ref (an engine with a comparable sample budget; a deterministic candidate's bias is covered "
-    "by environmentEstimator): a Gaussian 4σ test rejects 6e-5 of the channels by chance")}
+    "z-test on both images' Monte Carlo noise: k = 4 per channel on √(var_ref + var_cand), var_ref the variance of "
+    "the reference's randomized quasi-Monte Carlo estimate (ID.variance.exr), var_cand that of a plain Monte Carlo "
+    "estimate with the reference's strategies at its samples per pixel (ID.plain-variance.exr: an engine with a "
+    "comparable sample budget; a deterministic candidate's bias is covered by environmentEstimator): a Gaussian "
+    "4σ test rejects 6e-5 of the channels by chance")}
 
 def edge_coverage(n):
     return {"abs": 1e-2, "rel": round(1.0 / (n * n), 4), "reason": (

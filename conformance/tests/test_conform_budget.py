@@ -58,7 +58,7 @@ def test_rendering_diagnosis_names_no_fault_that_cannot_change_the_case():
 
     def judge(case, image):
         return compare(case.id, image, candidate, ref.coverage, case.tolerance, ref.variance,
-                       with_flip=False).stats["fail_share_interior"]
+                       with_flip=False, candidate_variance=ref.plain_variance).stats["fail_share_interior"]
 
     share = judge(case, ref.radiance)
     assert share > 0.5, "the brightened plate must fail"
