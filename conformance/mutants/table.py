@@ -62,7 +62,7 @@ def measure(environment_only: bool, progress=None, known: dict | None = None, sa
                 continue
             ref = load_reference(case)
             result = compare(case.id, ref.radiance, render(case), ref.coverage, case.tolerance, ref.variance,
-                             with_flip=False, candidate_variance=ref.plain_variance)
+                             with_flip=False, candidate_variance=ref.candidate_variance(case.tolerance))
             row[case.id] = None if result.passed else round(result.stats.get("fail_share_interior", 1.0), 5)
             if progress:
                 progress(mutant.name, case.id, row[case.id])

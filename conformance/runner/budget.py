@@ -5,7 +5,7 @@ In a case file (``tolerance.parts``)::
     "float32":              {"abs": A, "rel": R, "reason": "..."}   every pixel: spec §6.3 latitude
     "filtering":            {"abs": A, "rel": R, "reason": "..."}   every pixel: texture filtering precision
     "environmentEstimator": {"abs": A, "rel": R, "reason": "..."}   Monte Carlo cases: an estimator's bias
-    "referenceNoise":       {"k": K, "reason": "..."}               Monte Carlo cases: the z-test
+    "referenceNoise":       {"k": K, "candidateSamples": N, "reason": "..."}   Monte Carlo: the z-test
     "edgeCoverage":         {"abs": A, "rel": R, "reason": "..."}   edge pixels only: coverage at silhouettes
 
 A pixel channel with reference r passes when
@@ -15,9 +15,9 @@ A pixel channel with reference r passes when
 where the sum runs over every part that applies to the pixel's coverage class (``edgeCoverage``
 only on edge pixels) and the last term is ``referenceNoise``: var_ref is the variance of the
 reference's own estimate (randomized QMC, from independent replicates), var_cand the variance a
-plain Monte Carlo estimator with the reference's strategies has at the case's samples per pixel
-(the reference's ``plain-variance`` image): an engine rendering the case with a comparable
-budget. Without a plain variance (constructed tests), var_cand is taken equal to var_ref.
+plain Monte Carlo estimator with the reference's strategies has at ``candidateSamples`` samples
+per pixel (the reference's ``plain-variance`` image, scaled from its own samples): the noise
+allowed an engine with that budget, whatever the reference's own convergence. Without a plain variance (constructed tests), var_cand is taken equal to var_ref.
 No part is an implementation's measured error: each states a latitude of the contract
 (conformance/README.md, "Tolerances").
 

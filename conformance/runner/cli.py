@@ -133,12 +133,12 @@ def judge(cases, candidate_of, report=None, with_flip=True, stream=None, diagnos
             continue
         seconds[case.id] = time.perf_counter() - start
         result = compare(case.id, ref.radiance, candidate, ref.coverage, case.tolerance, ref.variance,
-                         with_flip=with_flip, candidate_variance=ref.plain_variance)
+                         with_flip=with_flip, candidate_variance=ref.candidate_variance(case.tolerance))
         result.stats["seconds"] = round(seconds[case.id], 3)
         if diagnose and not result.passed and "fail_share_interior" in result.stats:
             def share_against(case, image, ref=ref, candidate=candidate):
-                return compare(case.id, image, candidate, ref.coverage, case.tolerance, ref.variance,
-                               with_flip=False, candidate_variance=ref.plain_variance).stats["fail_share_interior"]
+                return compare(case.id, image, candidate, ref.coverage, case.tolerance, ref.variance, with_flip=False,
+                               candidate_variance=ref.candidate_variance(case.tolerance)).stats["fail_share_interior"]
 
             causes = diagnose_by_rendering(case, candidate, result.stats["fail_share_interior"], share_against,
                                            reference=ref.radiance)

@@ -8,9 +8,9 @@ Per pixel channel, with r the reference, c the candidate and the case's budget
 The last term exists in Monte Carlo cases only (a per-pixel z-test against the reference's stored
 variance, Mitsuba style). The candidate's own variance is not known for an image another engine
 rendered; it is allowed what a plain Monte Carlo estimator with the reference's strategies has at
-the reference's samples per pixel (the stored ``plain-variance``: an engine rendering the same
-case with a comparable budget), while var_ref is the variance of the reference's own randomized
-quasi-Monte Carlo estimate, which is lower.
+``referenceNoise.candidateSamples`` samples per pixel (the stored ``plain-variance``, scaled from
+the reference's own samples: an engine rendering the case with that budget), while var_ref is the
+variance of the reference's own randomized quasi-Monte Carlo estimate, which is lower.
 
 A pixel fails when any of its channels fails. Edge pixels (coverage mask: silhouettes, creases,
 two primitives in one pixel) add the ``edgeCoverage`` part, since rasterization and ray casting

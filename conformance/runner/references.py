@@ -23,7 +23,18 @@ class StoredReference:
     variance: np.ndarray | None
     coverage: np.ndarray
     metadata: dict
-    plain_variance: np.ndarray | None = None
+    plain_variance: np.ndarray | None = None     # a plain Monte Carlo estimate's, at the reference's samples
+
+    def candidate_variance(self, tolerance: dict) -> np.ndarray | None:
+        """var_cand of runner/budget.py: the plain variance at ``referenceNoise.candidateSamples``
+        samples per pixel instead of the reference's own (None for a deterministic case)."""
+        if self.plain_variance is None:
+            return None
+        spp = int(self.metadata.get("env_samples_per_pixel") or self.metadata.get("spp") or 0)
+        wanted = int(tolerance["parts"]["referenceNoise"]["candidateSamples"])
+        if spp < 1:
+            raise ValueError("a Monte Carlo reference without env_samples_per_pixel in its metadata")
+        return self.plain_variance * (spp / wanted)
 
 
 def reference_paths(case_id, folder=REFERENCES_DIR):

@@ -28,11 +28,12 @@ ESTIMATOR = {"abs": 0.0, "rel": 0.05, "reason": (
     "sampling, prefiltering) as long as its bias stays within 5 % of the pixel: what an engine can reach with "
     "filtered importance sampling at a few hundred samples on the cases' lobes (Křivánek & Colbert 2008); a split-"
     "sum prefiltered approximation on anisotropic, deformed lobes does not")}
-NOISE = {"k": 4.0, "reason": (
+NOISE = {"k": 4.0, "candidateSamples": 1024, "reason": (
     "z-test on both images' Monte Carlo noise: k = 4 per channel on √(var_ref + var_cand), var_ref the variance of "
     "the reference's randomized quasi-Monte Carlo estimate (ID.variance.exr), var_cand that of a plain Monte Carlo "
-    "estimate with the reference's strategies at its samples per pixel (ID.plain-variance.exr: an engine with a "
-    "comparable sample budget; a deterministic candidate's bias is covered by environmentEstimator): a Gaussian "
+    "estimate with the reference's strategies at candidateSamples = 1024 samples per pixel (ID.plain-variance.exr, "
+    "scaled from the reference's samples: the noise allowed an engine with that budget, whatever the reference's own "
+    "convergence; a deterministic candidate's bias is covered by environmentEstimator): a Gaussian "
     "4σ test rejects 6e-5 of the channels by chance")}
 
 def edge_coverage(n):

@@ -57,8 +57,8 @@ def test_rendering_diagnosis_names_no_fault_that_cannot_change_the_case():
     candidate = ref.radiance * 1.2
 
     def judge(case, image):
-        return compare(case.id, image, candidate, ref.coverage, case.tolerance, ref.variance,
-                       with_flip=False, candidate_variance=ref.plain_variance).stats["fail_share_interior"]
+        return compare(case.id, image, candidate, ref.coverage, case.tolerance, ref.variance, with_flip=False,
+                       candidate_variance=ref.candidate_variance(case.tolerance)).stats["fail_share_interior"]
 
     share = judge(case, ref.radiance)
     assert share > 0.5, "the brightened plate must fail"

@@ -27,7 +27,7 @@ def test_nan_candidate_fails():
 def test_reference_against_itself_passes_with_zero_error():
     ref = load_reference(MC_CASE)
     result = compare(MC_CASE.id, ref.radiance, ref.radiance, ref.coverage, MC_CASE.tolerance, ref.variance,
-                     candidate_variance=ref.plain_variance)
+                     candidate_variance=ref.candidate_variance(MC_CASE.tolerance))
     assert result.passed and result.stats["max_abs_error"] == 0.0 and result.stats["flip_mean"] == 0.0
 
 

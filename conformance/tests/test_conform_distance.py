@@ -47,7 +47,7 @@ def _render(case, scratch_filter):
 def _judge(case, image):
     ref = load_reference(case)
     return compare(case.id, ref.radiance, image, ref.coverage, case.tolerance, ref.variance, with_flip=False,
-                   candidate_variance=ref.plain_variance)
+                   candidate_variance=ref.candidate_variance(case.tolerance))
 
 
 def test_distance_cases_have_a_footprint_and_boxes_that_tile_the_image():

@@ -44,7 +44,7 @@ def _fails(mutant, case_id):
     case = CASES[case_id]
     ref = load_reference(case)
     result = compare(case.id, ref.radiance, candidate_function(mutant)(case), ref.coverage, case.tolerance,
-                     ref.variance, with_flip=False, candidate_variance=ref.plain_variance)
+                     ref.variance, with_flip=False, candidate_variance=ref.candidate_variance(case.tolerance))
     return not result.passed
 
 

@@ -82,5 +82,5 @@ def test_planted_bug_fails_the_case_its_row_names(bug, case_id):
     case = next(c for c in load_cases(twins=False) if c.id == case_id)
     ref = load_reference(case)
     result = compare(case.id, ref.radiance, candidate_function(planted_bug(bug))(case), ref.coverage, case.tolerance,
-                     ref.variance, with_flip=False, candidate_variance=ref.plain_variance)
+                     ref.variance, with_flip=False, candidate_variance=ref.candidate_variance(case.tolerance))
     assert not result.passed, f"{bug} passes {case_id}: the row's input is not proven"
