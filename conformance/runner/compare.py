@@ -7,8 +7,10 @@ Per pixel channel, with r the reference, c the candidate and the case's budget
 
 The last term exists in Monte Carlo cases only (a per-pixel z-test against the reference's stored
 variance, Mitsuba style). The candidate's own variance is not known for an image another engine
-rendered; we estimate it as equal to the reference's (var_cand = var_ref: an engine rendering the
-same case with a comparable budget).
+rendered; it is allowed what a plain Monte Carlo estimator with the reference's strategies has at
+``referenceNoise.candidateSamples`` samples per pixel (the stored ``plain-variance``, scaled from
+the reference's own samples: an engine rendering the case with that budget), while var_ref is the
+variance of the reference's own randomized quasi-Monte Carlo estimate, which is lower.
 
 A pixel fails when any of its channels fails. Edge pixels (coverage mask: silhouettes, creases,
 two primitives in one pixel) add the ``edgeCoverage`` part, since rasterization and ray casting
@@ -116,11 +118,11 @@ def flip_map(reference: np.ndarray, candidate: np.ndarray) -> tuple[np.ndarray, 
     return error_map, float(mean)
 
 
-def allowance(reference, variance, tolerance, coverage) -> np.ndarray:
+def allowance(reference, variance, tolerance, coverage, candidate_variance=None) -> np.ndarray:
     """The per-channel bound (H, W, 3) of the module docstring."""
     from .budget import allowance as budget_allowance
 
-    return budget_allowance(reference, variance, tolerance, coverage == EDGE)
+    return budget_allowance(reference, variance, tolerance, coverage == EDGE, candidate_variance)
 
 
 def region_masks(tolerance: dict, shape) -> list:
@@ -135,12 +137,14 @@ def region_masks(tolerance: dict, shape) -> list:
 
 
 def compare(case_id: str, reference, candidate, coverage, tolerance: dict, variance=None,
-            with_flip: bool = True) -> Comparison:
+            with_flip: bool = True, candidate_variance=None) -> Comparison:
     """Judge ``candidate`` against ``reference`` with a case's ``tolerance``.
 
     reference, candidate : (H, W, 3) linear radiance (extra channels are ignored)
     coverage : (H, W) uint8 (0 background, 1 edge, 2 interior)
     variance : (H, W, 3) of the reference's pixel estimate, or None (deterministic case)
+    candidate_variance : (H, W, 3), the noise allowed the candidate (the reference's plain
+        variance, runner/budget.py), or None for var_cand = variance
     """
     from .budget import missing_parts
     from .diagnose import diagnose
@@ -162,7 +166,7 @@ def compare(case_id: str, reference, candidate, coverage, tolerance: dict, varia
     missing = missing_parts(tolerance, variance is not None)
     if missing:
         raise ValueError(f"{case_id}: tolerance.parts lacks {', '.join(missing)}")
-    bound = allowance(reference, variance, tolerance, coverage)
+    bound = allowance(reference, variance, tolerance, coverage, candidate_variance)
     diff = np.abs(candidate - reference)
     ratio = diff / np.maximum(bound, 1e-30)
     fail = np.any(diff > bound, axis=-1)
