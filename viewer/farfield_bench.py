@@ -27,7 +27,6 @@ far field; camera 3 at 512² is 1 : 1, where the far field renders the per-texel
 from __future__ import annotations
 
 import argparse
-import shutil
 import tempfile
 import time
 from pathlib import Path
@@ -67,21 +66,6 @@ PARTS = {
          "    delta += 1e-20 * (a.xy + a.zw + b);\n")),
         "the per-texel program plus the far field's two lookups, nothing else: the lookups' floor"),
 }
-
-
-def _patched_shaders(folder: Path, substitutions) -> Path:
-    from .programs import SHADER_DIR
-
-    target = folder / "shaders"
-    shutil.copytree(SHADER_DIR, target)
-    for name, old, new in substitutions:
-        path = target / name
-        text = path.read_text()
-        if text.count(old) != 1:
-            raise RuntimeError(f"farfield_bench --parts: {name} contains {old!r} {text.count(old)} times, not "
-                               "once; update PARTS to the current shader")
-        path.write_text(text.replace(old, new))
-    return target
 
 
 def _branch_probe(size: int, runs: int) -> None:
@@ -236,7 +220,7 @@ def main(argv=None) -> int:
     from burnish.scene.loading import load_any
 
     from .camera import choose_view, headlight
-    from .programs import ProgramCache
+    from .programs import ProgramCache, patched_shader_copy
     from .renderer import Renderer, RenderSettings, headless_context
 
     scene = load_any(args.asset)
@@ -249,7 +233,7 @@ def main(argv=None) -> int:
         renderers = {None: Renderer(ctx, scene)}
         if args.parts:
             for k, (name, (scratch_filter, substitutions, _)) in enumerate(PARTS.items()):
-                shaders = _patched_shaders(Path(tmp) / str(k), substitutions)
+                shaders = patched_shader_copy(Path(tmp) / str(k), substitutions, "farfield_bench --parts (PARTS)")
                 renderers[name] = Renderer(ctx, scene, programs=ProgramCache(ctx, search_dirs=(shaders,)))
                 rows.append((name, scratch_filter, name))
         settings = {f: RenderSettings(args.size, args.size, use_environment=False, scratch_filter=f) for f in FILTERS}

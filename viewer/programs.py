@@ -28,6 +28,24 @@ from .scratch_moments import MOMENT_MAX_SIZE
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 
+
+def patched_shader_copy(folder, patches, who: str) -> Path:
+    """Copy the viewer's shaders into ``folder``/shaders and apply ``patches`` there, each
+    (file name, old text, new text) replacing text found exactly once (a planted bug, a bench's
+    ablation). ``who`` names the caller in the error raised when a patch no longer matches."""
+    import shutil
+
+    target = Path(folder) / "shaders"
+    shutil.copytree(SHADER_DIR, target)
+    for name, old, new in patches:
+        path = target / name
+        text = path.read_text()
+        if text.count(old) != 1:
+            raise RuntimeError(f"{who}: {name} contains {old!r} {text.count(old)} times, not once; "
+                               "update it to the current shader")
+        path.write_text(text.replace(old, new))
+    return target
+
 #: GLSL 4.10 core: the newest version macOS offers; llvmpipe and every desktop driver accept it.
 #: (bitfieldReverse, used by the Hammersley set, needs 4.00.)
 GLSL_VERSION = "#version 410 core"

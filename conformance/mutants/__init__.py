@@ -48,7 +48,6 @@ measured table, :mod:`.table`).
 
 from __future__ import annotations
 
-import shutil
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -179,18 +178,9 @@ def by_name(name: str) -> Mutant:
 
 def shader_folder(mutant: Mutant, folder: Path) -> Path:
     """Copy the viewer's shaders into ``folder`` and apply the mutant's patches there."""
-    from burnish.viewer.programs import SHADER_DIR
+    from burnish.viewer.programs import patched_shader_copy
 
-    target = Path(folder) / "shaders"
-    shutil.copytree(SHADER_DIR, target)
-    for name, old, new in mutant.patches:
-        path = target / name
-        text = path.read_text()
-        if text.count(old) != 1:
-            raise RuntimeError(f"mutant {mutant.name}: {name} contains {old!r} {text.count(old)} times, not once; "
-                               "update the mutant to the current shader")
-        path.write_text(text.replace(old, new))
-    return target
+    return patched_shader_copy(folder, mutant.patches, f"mutant {mutant.name}")
 
 
 def program_cache(mutant: Mutant, ctx, folder: Path):

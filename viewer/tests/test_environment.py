@@ -33,15 +33,20 @@ DIFFUSE_SAMPLES = 256
 DIFFUSE_RTOL = 0.015
 
 
-def _core_furnace_cpu(v, base_color, metallic, roughness):
-    """∫ f(l, v) l.z dl of the core BRDF (f_d included) over the upper hemisphere, stratified."""
-    rng = np.random.default_rng(5)
+def _stratified_hemisphere(seed):
+    """STRATA² directions uniform over the upper hemisphere (jittered strata of z and φ), and their z."""
+    rng = np.random.default_rng(seed)
     i, j = np.meshgrid(np.arange(STRATA), np.arange(STRATA), indexing="ij")
     u = (np.stack((i, j), -1).reshape(-1, 2) + rng.random((STRATA * STRATA, 2))) / STRATA
     z = u[:, 0]
     r = np.sqrt(np.clip(1.0 - z * z, 0.0, 1.0))
     phi = 2.0 * np.pi * u[:, 1]
-    l = np.stack((r * np.cos(phi), r * np.sin(phi), z), -1)
+    return np.stack((r * np.cos(phi), r * np.sin(phi), z), -1), z
+
+
+def _core_furnace_cpu(v, base_color, metallic, roughness):
+    """∫ f(l, v) l.z dl of the core BRDF (f_d included) over the upper hemisphere, stratified."""
+    l, z = _stratified_hemisphere(5)
     f = brdf_core(l, np.broadcast_to(v, l.shape), base_color, metallic, roughness)
     return (f * z[:, None]).mean(axis=0) * 2.0 * np.pi
 
@@ -78,13 +83,7 @@ def test_ibl_diffuse_furnace_weights_each_direction_by_its_own_fresnel(ctx, ibl_
 
 def _furnace_cpu(v, model, delta):
     """∫ f(l, v) l.z dl over the upper hemisphere, by stratified uniform sampling."""
-    rng = np.random.default_rng(11)
-    i, j = np.meshgrid(np.arange(STRATA), np.arange(STRATA), indexing="ij")
-    u = (np.stack((i, j), -1).reshape(-1, 2) + rng.random((STRATA * STRATA, 2))) / STRATA
-    z = u[:, 0]
-    r = np.sqrt(np.clip(1.0 - z * z, 0.0, 1.0))
-    phi = 2.0 * np.pi * u[:, 1]
-    l = np.stack((r * np.cos(phi), r * np.sin(phi), z), -1)
+    l, z = _stratified_hemisphere(11)
     f = brdf(l, np.broadcast_to(v, l.shape), model, delta)
     return (f * z[:, None]).mean(axis=0) * 2.0 * np.pi
 
