@@ -2,17 +2,17 @@
 
 Each case is drawn as ``burnish conform render`` draws it (its size and supersampling, the §6.5
 sampling rule, environment on) at the given sample count, once with this checkout's shaders and,
-with ``--against DIR``, once with the shaders in DIR (for example an older revision's:
-``git archive REV viewer/shaders | tar -x -C /tmp/old``); the two are interleaved frame by frame,
-so that a change of the machine's load hits both alike, after one warm-up frame each (shader
-compile, uploads). Timed: the wall clock around draw + glFinish (GL timer queries are useless on
+with ``--against DIR``, once with the shaders in DIR (for example an older revision's, unpacked
+in the repository's ignored out/: ``mkdir -p out/old && git archive REV viewer/shaders | tar -x
+-C out/old``); the two are interleaved frame by frame, so that a change of the machine's load
+hits both alike, after one warm-up frame each (shader compile, uploads). Timed: the wall clock around draw + glFinish (GL timer queries are useless on
 llvmpipe, DESIGN §8). Printed: the median, min and max per case and shader folder, the load
 average and LP_NUM_THREADS, which the figures depend on.
 
 Example::
 
-    git archive 0a325b6 viewer/shaders | tar -x -C /tmp/old
-    LP_NUM_THREADS=2 python -m burnish.viewer.case_bench --against /tmp/old/viewer/shaders \\
+    mkdir -p out/old && git archive 0a325b6 viewer/shaders | tar -x -C out/old
+    LP_NUM_THREADS=2 python -m burnish.viewer.case_bench --against out/old/viewer/shaders \\
         --samples 256 dielectric-grazing-outdoor-env-only fig13-as-object-studio
 """
 
