@@ -6,8 +6,9 @@ with ``--against DIR``, once with the shaders in DIR (for example an older revis
 in the repository's ignored out/: ``mkdir -p out/old && git archive REV viewer/shaders | tar -x
 -C out/old``); the two are interleaved frame by frame, so that a change of the machine's load
 hits both alike, after one warm-up frame each (shader compile, uploads). Timed: the wall clock
-around draw + glFinish (GL timer queries are useless on llvmpipe, DESIGN §8). Printed: the median, min and max per case and shader folder, the load
-average and LP_NUM_THREADS, which the figures depend on.
+around draw + glFinish (GL timer queries are useless on llvmpipe, DESIGN §8). Printed: the
+median, min and max per case and shader folder, the load average and LP_NUM_THREADS, which the
+figures depend on.
 
 Example::
 
