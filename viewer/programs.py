@@ -59,6 +59,13 @@ IBL_SAMPLINGS = ("filtered", "unfiltered", "mis")
 #: the lobe, spec §4.10: USE_SCRATCH_FARFIELD), "mip" (Δ from the mipmapped scratch texture, the
 #: asset's sampler) or "base" (Δ from the base level only: aliasing at one sample per pixel).
 SCRATCH_FILTERS = ("farfield", "mip", "base")
+#: Far-field moment lookups per footprint side (spec eq. (F10)): N × N trilinear taps over the
+#: footprint. 1 (the default) gives the moments the pixel box's variance; 2 also its shape
+#: (relative L1 against the footprint average under the studio at 8 : 1 on the minification ladder:
+#: 0.358 with one tap, 0.322 with 2 × 2) at four times the moment lookups (on llvmpipe the 8 : 1
+#: frame then costs +149 % over mipmapped Δ instead of +54 %): the accuracy knob.
+DEFAULT_FARFIELD_TAPS = 1
+MAX_FARFIELD_TAPS = 4
 DISTRIBUTION_DEFINES = {"ashikhmin-shirley": "DISTRIBUTION_ASHIKHMIN_SHIRLEY",
                         "ward": "DISTRIBUTION_WARD", "ggx": "DISTRIBUTION_GGX"}
 
@@ -85,6 +92,8 @@ class ShadingOptions:
         programs with a scratch map of at most MOMENT_MAX_SIZE texels a side and the default
         trilinear sampler, under the ``mdf`` technique with a linear or smooth deformation (other
         maps: "mip").
+    farfield_taps : N, the far field's N × N moment lookups per footprint (spec eq. (F10)),
+        1…MAX_FARFIELD_TAPS; N > 1 compiles FARFIELD_TAPS=N into far-field programs.
     """
 
     technique: str = "mdf"
@@ -95,6 +104,7 @@ class ShadingOptions:
     newton_steps: int = 0
     energy_conserving: bool | None = None
     scratch_filter: str = "farfield"
+    farfield_taps: int = DEFAULT_FARFIELD_TAPS
 
     def __post_init__(self):
         if self.technique not in TECHNIQUES:
@@ -107,6 +117,8 @@ class ShadingOptions:
             raise ValueError(f"newton_steps must be 0…{MAX_NEWTON_STEPS}, got {self.newton_steps}")
         if self.scratch_filter not in SCRATCH_FILTERS:
             raise ValueError(f"scratch_filter {self.scratch_filter!r} is not one of {SCRATCH_FILTERS}")
+        if not (isinstance(self.farfield_taps, int) and 1 <= self.farfield_taps <= MAX_FARFIELD_TAPS):
+            raise ValueError(f"farfield_taps must be an integer 1…{MAX_FARFIELD_TAPS}, got {self.farfield_taps!r}")
 
 
 #: The scratch sampler filters under which the far field replaces the scratch texture: its
@@ -138,7 +150,7 @@ def material_defines(material: Material, options: ShadingOptions) -> tuple[str, 
     - With it: MATERIAL_SCRATCHED_ANISOTROPY and the material's DISTRIBUTION_*; then per technique
       ``mdf``: DEFORMATION_<mode> (``none`` when there is no scratch texture, since Δ = 0 makes
       every mode the identity), HAS_SCRATCH_MAP, ENERGY_CONSERVING and USE_SCRATCH_FARFIELD
-      (scratch_filter "farfield") where they matter;
+      (scratch_filter "farfield", with FARFIELD_TAPS=N for N > 1 taps) where they matter;
       ``normal-map``: TECHNIQUE_NORMAL_MAP (+ HAS_SCRATCH_MAP), no deformation code;
       ``none``: TECHNIQUE_NONE, DEFORMATION_NONE, no scratch texture.
     - Under environment light, MATERIAL_DIFFUSE where f_d can be nonzero (_has_diffuse): the
@@ -171,6 +183,8 @@ def material_defines(material: Material, options: ShadingOptions) -> tuple[str, 
                     defines.add("ENERGY_CONSERVING")
                 if options.scratch_filter == "farfield" and _far_field_applies(ext.scratch.texture):
                     defines.add("USE_SCRATCH_FARFIELD")
+                    if options.farfield_taps > 1:
+                        defines.add(f"FARFIELD_TAPS={options.farfield_taps}")
             if mode == "smooth" and options.newton_steps > 0:
                 defines.add(f"UNWARP_SMOOTH_NEWTON_STEPS={options.newton_steps}")
         elif options.technique == "normal-map":

@@ -12,6 +12,7 @@ from burnish.errors import UsageError
 
 TECHNIQUES = ("mdf", "normal-map", "none")
 SCRATCH_FILTERS = ("farfield", "mip", "base")   # viewer.programs.SCRATCH_FILTERS (checked by its test)
+DEFAULT_FARFIELD_TAPS, MAX_FARFIELD_TAPS = 1, 4  # viewer.programs' (checked by the same test)
 DEFORMATIONS = ("none", "linear", "smooth")
 TONEMAPS = ("clamp", "pbr-neutral")
 from burnish.scene.loading import SUFFIXES as ASSET_SUFFIXES  # glTF and USD
@@ -93,6 +94,10 @@ def register(subparsers) -> None:
                              "statistics of Δ widen the lobe, spec §4.10), mip (Δ from the mipmapped scratch "
                              "texture) or base (base level only: aliasing); with --conformance-sampling the "
                              "default is base (spec §6.5), an explicit farfield keeps the far field")
+    parser.add_argument("--farfield-taps", type=int, default=DEFAULT_FARFIELD_TAPS, metavar="N",
+                        help=f"the far field's N × N moment lookups per pixel footprint (spec eq. (F10)), "
+                             f"1 to {MAX_FARFIELD_TAPS}; default {DEFAULT_FARFIELD_TAPS} (the footprint's variance); 2 "
+                             "also gives its box shape, closer to the footprint average at four times the lookups")
     parser.set_defaults(func=run)
 
 
@@ -106,6 +111,8 @@ def _check(args) -> None:
         raise UsageError(f"--size {width} {height} (x{k} supersampling) must be 1 to {MAX_SIZE} pixels per side")
     if not 1 <= args.samples <= MAX_SAMPLES:
         raise UsageError(f"--samples must be from 1 to {MAX_SAMPLES}, got {args.samples}")
+    if not 1 <= args.farfield_taps <= MAX_FARFIELD_TAPS:
+        raise UsageError(f"--farfield-taps must be from 1 to {MAX_FARFIELD_TAPS}, got {args.farfield_taps}")
     for name in ("env_rotation", "env_intensity", "exposure"):
         if not math.isfinite(getattr(args, name)):
             raise UsageError(f"--{name.replace('_', '-')} must be a finite number")
@@ -163,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
     settings = RenderSettings(width, height, technique=args.technique, deformation=args.deformation,
                               samples=args.samples, supersample=args.supersample,
                               conformance_sampling=args.conformance_sampling,
-                              scratch_filter=args.scratch_filter)
+                              scratch_filter=args.scratch_filter, farfield_taps=args.farfield_taps)
     renderer = Renderer(headless_context(), scene)
     start = time.perf_counter()
     image = renderer.render(view, settings)

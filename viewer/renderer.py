@@ -28,7 +28,8 @@ from .environment import GpuEnvironment
 from .gpu_data import (GL_LINEAR, GL_LINEAR_MIPMAP_LINEAR, GL_MIPMAP_FILTERS, GL_NEAREST, MAX_LIGHTS,
                        VERTEX_ATTRIBUTES, VERTEX_FORMAT, light_uniforms, mat4_bytes, mirror_axes, texture_payload,
                        uv_transform, vertex_data)
-from .programs import SCRATCH_FILTERS, TECHNIQUES, ProgramCache, ShadingOptions, gouraud_defines, material_defines
+from .programs import (DEFAULT_FARFIELD_TAPS, MAX_FARFIELD_TAPS, SCRATCH_FILTERS, TECHNIQUES, ProgramCache,
+                       ShadingOptions, gouraud_defines, material_defines)
 
 #: Largest supersampling factor: 8× of a 2048² image is already 16384², llvmpipe's limit.
 MAX_SUPERSAMPLE = 8
@@ -82,6 +83,8 @@ class RenderSettings:
         base level everywhere, what the stored references sample). An explicit "farfield" with
         ``conformance_sampling`` reads the scratch texture from its base level and the far
         field's own moment textures through their mip chains (cases that judge the far field).
+    farfield_taps : the far field's N × N moment lookups per footprint (spec eq. (F10)); 1 by
+        default (programs.DEFAULT_FARFIELD_TAPS), 2 the accuracy knob (the footprint's box shape).
     """
 
     width: int = 512
@@ -101,6 +104,7 @@ class RenderSettings:
     energy_conserving: bool | None = None
     shading: str = "pixel"
     scratch_filter: str | None = None
+    farfield_taps: int = DEFAULT_FARFIELD_TAPS
 
     def __post_init__(self):
         if self.technique not in TECHNIQUES:
@@ -115,6 +119,8 @@ class RenderSettings:
             raise ValueError(f"shading {self.shading!r} is not one of {SHADINGS}")
         if self.scratch_filter is not None and self.scratch_filter not in SCRATCH_FILTERS:
             raise ValueError(f"scratch_filter {self.scratch_filter!r} is not one of {SCRATCH_FILTERS} (or None)")
+        if not (isinstance(self.farfield_taps, int) and 1 <= self.farfield_taps <= MAX_FARFIELD_TAPS):
+            raise ValueError(f"farfield_taps must be an integer 1…{MAX_FARFIELD_TAPS}, got {self.farfield_taps!r}")
 
     @property
     def effective_scratch_filter(self) -> str:
@@ -410,7 +416,8 @@ class Renderer:
         return ShadingOptions(settings.technique, settings.deformation, use_ibl, bool(self.scene.lights),
                               ibl_sampling=settings.ibl_sampling, newton_steps=settings.newton_steps,
                               energy_conserving=settings.energy_conserving,
-                              scratch_filter=settings.effective_scratch_filter)
+                              scratch_filter=settings.effective_scratch_filter,
+                              farfield_taps=settings.farfield_taps)
 
     def draw(self, view: View, settings: RenderSettings, framebuffer=None, size=None) -> None:
         """Draw into ``framebuffer`` (default: the renderer's own at the supersampled size)."""

@@ -27,14 +27,16 @@ FAR_FIELD_NOT_YET = {
 }
 
 
-def _render(case, scratch_filter):
-    """The viewer's image of ``case`` with one scratch filter ("farfield", "mip", "base"), 1 sample a pixel."""
+def _render(case, scratch_filter, farfield_taps=1):
+    """The viewer's image of ``case`` with one scratch filter ("farfield", "mip", "base"), 1 sample a
+    pixel (the far field with ``farfield_taps`` × ``farfield_taps`` moment lookups)."""
     from burnish.viewer.camera import choose_view
     from burnish.viewer.renderer import Renderer, RenderSettings, headless_context
 
     scene = case.scene()
     width, height = case.size
     settings = RenderSettings(width, height, supersample=case.data["supersample"], scratch_filter=scratch_filter,
+                              farfield_taps=farfield_taps,
                               samples=case.data.get("viewer", {}).get("samples", 256),
                               use_environment=scene.environment is not None)
     renderer = Renderer(headless_context(), scene)
@@ -102,3 +104,18 @@ def test_viewer_far_field_passes_the_distance_case(case):
 
     result = _judge(case, render_case(case))
     assert result.passed, result.reasons
+
+
+def test_far_field_taps_bring_the_studio_case_closer_to_its_footprint_average():
+    """The far field's 2 × 2 moment lookups (spec eq. (F10)) give the moments the pixel box's shape:
+    against the stored footprint average of the 8 : 1 studio case, per-pixel relative L1 fell from
+    0.341 (one lookup) to 0.314 (measured on llvmpipe, viewer at the case's 512 samples). Both pass
+    the case. 0.95 × keeps the order with room for another GL's rounding and the viewer's noise."""
+    case = next(c for c in CASES if c.id == "minification-8to1-studio-env-only")
+    reference = load_reference(case).radiance
+    errors = {}
+    for taps in (1, 2):
+        image = _render(case, "farfield", farfield_taps=taps)
+        assert _judge(case, image).passed, f"{taps} × {taps} taps"
+        errors[taps] = float(np.abs(image - reference).sum() / np.abs(reference).sum())
+    assert errors[2] <= 0.95 * errors[1], errors

@@ -117,19 +117,48 @@ void equalAreaFootprint(inout vec2 dx, inout vec2 dy)
     dy *= shrink;
 }
 
-// Spec eq. (F10): the moments are read with the footprint's axes times 1/√3. A trilinear lookup at
-// level k filters by a level-k texel (a box of 2^k base texels, variance 4^k/12 per axis) convolved
-// with the bilinear tent (half-width 2^k, variance 4^k/6): 4^k/4, three times the variance of the
-// pixel's own box of 2^k texels (4^k/12), which is what the footprint average integrates over;
-// axes shorter by √3 (level k − log₂√3) give the lookup the pixel box's variance.
-const float MOMENT_FOOTPRINT_SCALE = 0.57735026919;
+// Spec eq. (F10): the moments are read as FARFIELD_TAPS × FARFIELD_TAPS trilinear lookups at the
+// centres of an N × N grid over the footprint, each with the footprint's axes times 1/(√3 N). A
+// trilinear lookup at level k filters by a level-k texel (a box of 2^k base texels, variance
+// 4^k/12 per axis) convolved with the bilinear tent (half-width 2^k, variance 4^k/6): 4^k/4. The
+// grid's centres spread by W²(1 − 1/N²)/12 over a footprint W texels wide, and lookups at
+// 2^k = W/(√3 N) add W²/(12 N²): together W²/12, the variance of the pixel's own box, which is
+// what the footprint average integrates over (N = 1: one lookup at level log₂W − log₂√3). More
+// taps give the box's shape as well as its variance: on the minification ladder at 8 : 1 under
+// the studio, relative L1 against the footprint average 0.358 with one tap, 0.322 with 2 × 2
+// (0.306 for the exact box of 32 × 32 base-level lookups); spec §4.10 has the cost. Default N = 1.
+const float MOMENT_FOOTPRINT_SCALE = 0.57735026919;   // 1/√3
+#if !defined(FARFIELD_TAPS)
+#define FARFIELD_TAPS 1
+#endif
+
+// The filtered moment textures over the footprint (equal-area axes ex, ey in uv) by the N × N
+// grid above: a = (E[(1−f)Δ], E[(1−f)Δx²], E[(1−f)Δy²]), b = (E[(1−f)ΔxΔy], w).
+void footprintMoments(vec2 uv, vec2 ex, vec2 ey, out vec4 a, out vec2 b)
+{
+    vec2 gx = ex * (MOMENT_FOOTPRINT_SCALE / float(FARFIELD_TAPS));
+    vec2 gy = ey * (MOMENT_FOOTPRINT_SCALE / float(FARFIELD_TAPS));
+    a = vec4(0.0);
+    b = vec2(0.0);
+    for (int i = 0; i < FARFIELD_TAPS; ++i) {
+        for (int j = 0; j < FARFIELD_TAPS; ++j) {
+            vec2 cell = (vec2(i, j) + 0.5) / float(FARFIELD_TAPS) - 0.5;   // N = 1: the centre, 0
+            vec2 t = uv + cell.x * ex + cell.y * ey;
+            a += sampleSlotGrad(u_ScratchedAniso_scratchMomentsA, t, u_ScratchedAniso_scratchMirror, gx, gy);
+            b += sampleSlotGrad(u_ScratchedAniso_scratchMomentsB, t, u_ScratchedAniso_scratchMirror, gx, gy).xy;
+        }
+    }
+    float share = 1.0 / float(FARFIELD_TAPS * FARFIELD_TAPS);
+    a *= share;
+    b *= share;
+}
 
 // The two parts of this fragment's footprint in (T, B); spec eq. (F10)–(F12). Magnified
 // (blend 0): the per-texel Δ of the scratch texture, exactly as scratchDelta of the per-texel
 // program, Σ = 0 and no core. Each texture is read only where its part of the blend is used
 // (explicit derivatives: the branches may differ between the fragments of a quad). llvmpipe runs
 // both sides under a mask whatever the condition (farfield_bench --branch-probe), so there every
-// fragment pays for all three lookups; spec §4.10 has the measured cost.
+// fragment pays for the scratch lookup and all 2 N² moment lookups; spec §4.10 has the measured cost.
 FootprintStatistics scratchStatistics(vec2 uv0, vec2 uv1)
 {
     vec2 uv = slotUV(uv0, uv1, u_ScratchedAniso_scratchTexCoord, u_ScratchedAniso_scratchUVTransform);
@@ -145,10 +174,9 @@ FootprintStatistics scratchStatistics(vec2 uv0, vec2 uv1)
                                             u_ScratchedAniso_scratchRotation, u_ScratchedAniso_scratchScaleSign));
     }
     if (!(blend > 0.0)) return FootprintStatistics(0.0, texelDelta, vec3(0.0));   // the per-texel model
-    ex *= MOMENT_FOOTPRINT_SCALE;
-    ey *= MOMENT_FOOTPRINT_SCALE;
-    vec4 a = sampleSlotGrad(u_ScratchedAniso_scratchMomentsA, uv, u_ScratchedAniso_scratchMirror, ex, ey);
-    vec2 b = sampleSlotGrad(u_ScratchedAniso_scratchMomentsB, uv, u_ScratchedAniso_scratchMirror, ex, ey).xy;
+    vec4 a;
+    vec2 b;
+    footprintMoments(uv, ex, ey, a, b);
     return footprintStatistics(a, b, texelDelta, blend, u_ScratchedAniso_scratchRotation,
                                u_ScratchedAniso_scratchScaleSign);
 }

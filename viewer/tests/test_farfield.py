@@ -68,24 +68,27 @@ def scene(repeats: float, texels: np.ndarray) -> Scene:
     return Scene(instances=[Instance(quad, np.eye(4))], materials=[material], lights=[light])
 
 
-def render(ctx, repeats: float, texels: np.ndarray, scratch_filter: str, supersample: int = 1) -> np.ndarray:
+def render(ctx, repeats: float, texels: np.ndarray, scratch_filter: str, supersample: int = 1,
+           farfield_taps: int = 1) -> np.ndarray:
     view = View(look_at(EYE, np.zeros(3)), perspective(YFOV, 1.0, 0.05, 100.0), np.append(EYE, 1.0))
     renderer = Renderer(ctx, scene(repeats, texels))
     try:
         image = renderer.render(view, RenderSettings(SIZE, SIZE, supersample=supersample, use_environment=False,
-                                                     scratch_filter=scratch_filter))
+                                                     scratch_filter=scratch_filter, farfield_taps=farfield_taps))
     finally:
         renderer.release()
     assert np.all(np.isfinite(image)), f"NaN or Inf in the {scratch_filter} render"
     return image[..., :3].astype(np.float64)
 
 
-def test_farfield_equals_per_texel_at_magnification(ctx):
+@pytest.mark.parametrize("taps", [1, 2])
+def test_farfield_equals_per_texel_at_magnification(ctx, taps):
     """Quad at 2 pixels per texel (LOD ≈ −1 everywhere): the footprint blend is 0, Σ = 0, so the
-    far-field render is today's per-texel render (scratch_filter "mip") up to float32 arithmetic
-    reassociation; 1e-5 of the peak is ~100 float32 ulps of the brightest pixel."""
+    far-field render, with one or 2 × 2 moment lookups, is today's per-texel render (scratch_filter
+    "mip") up to float32 arithmetic reassociation; 1e-5 of the peak is ~100 float32 ulps of the
+    brightest pixel."""
     texels = random_scratch_map()
-    farfield = render(ctx, 2.0, texels, "farfield")   # 32 texels across 64 pixels
+    farfield = render(ctx, 2.0, texels, "farfield", farfield_taps=taps)   # 32 texels across 64 pixels
     per_texel = render(ctx, 2.0, texels, "mip")
     peak = per_texel.max()
     assert peak > 0.1, "the highlight must be in view"
@@ -329,3 +332,27 @@ def test_scratch_filter_option_names_and_conformance_default(ctx):
     renderer.release()
     with pytest.raises(ValueError, match="scratch_filter"):
         RenderSettings(8, 8, scratch_filter="trilinear")
+
+
+def test_farfield_taps_option_compiles_only_where_asked(ctx):
+    """farfield_taps N: the default 1 adds no define (the one-lookup program); N > 1 adds
+    FARFIELD_TAPS=N to far-field programs only; 0, 5 and non-integers are refused. The CLI's and
+    the bench's copies of the default and bound equal programs'."""
+    from burnish.viewer import farfield_bench, programs, render_cli
+
+    assert (render_cli.DEFAULT_FARFIELD_TAPS, render_cli.MAX_FARFIELD_TAPS) == \
+        (programs.DEFAULT_FARFIELD_TAPS, programs.MAX_FARFIELD_TAPS) == (1, 4)
+    assert farfield_bench.DEFAULT_FARFIELD_TAPS == programs.DEFAULT_FARFIELD_TAPS
+    renderer = Renderer(ctx, scene(1.0, random_scratch_map(size=4)))
+    material = renderer.scene.materials[0]
+
+    def defines(**settings):
+        return programs.material_defines(material, renderer.shading_options(RenderSettings(8, 8, **settings)))
+
+    assert not any(d.startswith("FARFIELD_TAPS") for d in defines())
+    assert "FARFIELD_TAPS=2" in defines(farfield_taps=2)
+    assert not any(d.startswith("FARFIELD_TAPS") for d in defines(farfield_taps=2, scratch_filter="mip"))
+    renderer.release()
+    for bad in (0, 5, 2.0):
+        with pytest.raises(ValueError, match="farfield_taps"):
+            RenderSettings(8, 8, farfield_taps=bad)
