@@ -34,38 +34,55 @@ from pathlib import Path
 import numpy as np
 
 FILTERS = ("mip", "farfield", "base")
+#: A copy of viewer.programs.DEFAULT_FARFIELD_TAPS (--help loads without GL; test_farfield checks it).
+DEFAULT_FARFIELD_TAPS = 1
 
-_MOMENT_LOOKUPS = ("    vec4 a = sampleSlotGrad(u_ScratchedAniso_scratchMomentsA, uv, u_ScratchedAniso_scratchMirror, ex, ey);\n"
-                   "    vec2 b = sampleSlotGrad(u_ScratchedAniso_scratchMomentsB, uv, u_ScratchedAniso_scratchMirror, ex, ey).xy;\n")
+def _moment_lookups(taps: int) -> str:
+    """GLSL: the far field's taps × taps pairs of moment lookups (footprintMoments in material.glsl)
+    written into the per-texel program, over the footprint axes ex, ey."""
+    return (f"    vec4 a = vec4(0.0); vec2 b = vec2(0.0);\n"
+            f"    for (int i = 0; i < {taps}; ++i) for (int j = 0; j < {taps}; ++j) {{\n"
+            f"        vec2 c = (vec2(i, j) + 0.5) / {float(taps)} - 0.5;\n"
+            f"        vec2 t = uv + {float(taps)} * (c.x * ex + c.y * ey);\n"
+            f"        a += sampleSlotGrad(u_ScratchedAniso_scratchMomentsA, t, u_ScratchedAniso_scratchMirror, ex, ey);\n"
+            f"        b += sampleSlotGrad(u_ScratchedAniso_scratchMomentsB, t, u_ScratchedAniso_scratchMirror, ex, ey).xy;\n"
+            f"    }}\n")
 
-#: name → (scratch filter, substitutions (shader file, exact text, replacement), what it measures).
-#: Stand-ins keep their inputs live (a constant would let the compiler fold the far field away).
-PARTS = {
-    "no core lobe": ("farfield", (("lobe.glsl", "    if (s.coreShare > 0.0) d += s.coreShare * D_FarFieldCore(h, s);\n", ""),),
-                     "the flat core's lobe per light (eq. (F13))"),
-    "no widening": ("farfield", (("farfield.glsl", "    if (f.sigma != vec3(0.0)) farFieldLobe(s, f.sigma);\n", ""),),
-                    "the widened lobe's parameters (eq. (F5)–(F8))"),
-    "no statistics": ("farfield", (("material.glsl", "    return footprintStatistics(a, b, texelDelta, blend,",
-                                    "    return FootprintStatistics(blend * b.y, texelDelta + a.xy, vec3(a.zw, b.x));\n"
-                                    "    return footprintStatistics(a, b, texelDelta, blend,"),),
-                      "eq. (F12) from the filtered moments"),
-    "no scratch lookup": ("farfield", (("material.glsl", "    if (blend < 1.0) {   // scratchDelta", "    if (false) {   // scratchDelta"),),
-                          "the per-texel lookup (exact where b = 1, from 2 texels per pixel on)"),
-    "no moment lookups": ("farfield", (("material.glsl", _MOMENT_LOOKUPS,
-                                        "    vec4 a = vec4(0.01 * fract(7.0 * uv), 0.01 + ex.x, 0.01 + ey.y);\n"
-                                        "    vec2 b = vec2(0.001 * ex.y, fract(3.0 * uv.x));\n"),),
-                          "the two trilinear float32 lookups"),
-    "mip + moment lookups": ("mip", (
-        ("material.glsl", "#if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)\n// The clamped",
-         "#if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)\n"
-         "uniform sampler2D u_ScratchedAniso_scratchMomentsA;\nuniform sampler2D u_ScratchedAniso_scratchMomentsB;\n"
-         "#endif\n#if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)\n// The clamped"),
-        ("material.glsl", "    vec2 delta = deltaFromNormal(n, u_ScratchedAniso_scratchScale);\n",
-         "    vec2 delta = deltaFromNormal(n, u_ScratchedAniso_scratchScale);\n"
-         "    vec2 ex = 0.577 * dFdx(uv), ey = 0.577 * dFdy(uv);\n" + _MOMENT_LOOKUPS +
-         "    delta += 1e-20 * (a.xy + a.zw + b);\n")),
-        "the per-texel program plus the far field's two lookups, nothing else: the lookups' floor"),
-}
+
+def parts(taps: int = DEFAULT_FARFIELD_TAPS) -> dict:
+    """name → (scratch filter, substitutions (shader file, exact text, replacement), what it
+    measures) for the far field at ``taps`` × ``taps`` moment lookups. Stand-ins keep their inputs
+    live (a constant would let the compiler fold the far field away)."""
+    return {
+        "no core lobe": ("farfield", (("lobe.glsl", "    if (s.coreShare > 0.0) d += s.coreShare * D_FarFieldCore(h, s);\n", ""),),
+                         "the flat core's lobe per light (eq. (F13))"),
+        "no widening": ("farfield", (("farfield.glsl", "    if (f.sigma != vec3(0.0)) farFieldLobe(s, f.sigma);\n", ""),),
+                        "the widened lobe's parameters (eq. (F5)–(F8))"),
+        "no statistics": ("farfield", (("material.glsl", "    return footprintStatistics(a, b, texelDelta, blend,",
+                                        "    return FootprintStatistics(blend * b.y, texelDelta + a.xy, vec3(a.zw, b.x));\n"
+                                        "    return footprintStatistics(a, b, texelDelta, blend,"),),
+                          "eq. (F12) from the filtered moments"),
+        "no scratch lookup": ("farfield", (("material.glsl", "    if (blend < 1.0) {   // scratchDelta", "    if (false) {   // scratchDelta"),),
+                              "the per-texel lookup (exact where b = 1, from 2 texels per pixel on)"),
+        "no moment lookups": ("farfield", (("material.glsl", "    footprintMoments(uv, ex, ey, a, b);\n",
+                                            "    a = vec4(0.01 * fract(7.0 * uv), 0.01 + ex.x, 0.01 + ey.y);\n"
+                                            "    b = vec2(0.001 * ex.y, fract(3.0 * uv.x));\n"),),
+                              f"the {2 * taps * taps} trilinear float32 lookups"),
+        "mip + moment lookups": ("mip", (
+            ("material.glsl", "#if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)\n// The clamped",
+             "#if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)\n"
+             "uniform sampler2D u_ScratchedAniso_scratchMomentsA;\nuniform sampler2D u_ScratchedAniso_scratchMomentsB;\n"
+             "#endif\n#if defined(HAS_SCRATCH_MAP) && !defined(USE_SCRATCH_FARFIELD)\n// The clamped"),
+            ("material.glsl", "    vec2 delta = deltaFromNormal(n, u_ScratchedAniso_scratchScale);\n",
+             "    vec2 delta = deltaFromNormal(n, u_ScratchedAniso_scratchScale);\n"
+             "    vec2 ex = 0.577 * dFdx(uv) / {0}, ey = 0.577 * dFdy(uv) / {0};\n".format(float(taps)) + _moment_lookups(taps) +
+             "    delta += 1e-20 * (a.xy + a.zw + b);\n")),
+            f"the per-texel program plus the far field's {2 * taps * taps} lookups, nothing else: the lookups' floor"),
+    }
+
+
+#: The ablations at the viewer's default taps (what the bench's test checks against the shaders).
+PARTS = parts()
 
 
 def _branch_probe(size: int, runs: int) -> None:
@@ -205,6 +222,8 @@ def main(argv=None) -> int:
     parser.add_argument("--camera", type=int, default=None, metavar="N", help="the asset's camera N (default 0)")
     parser.add_argument("--orbit", type=float, nargs=3, default=None, metavar=("YAW", "PITCH", "DIST"),
                         help="camera orbiting the scene's centre (degrees, degrees, metres)")
+    parser.add_argument("--taps", type=int, default=DEFAULT_FARFIELD_TAPS, metavar="N",
+                        help=f"the far field's N × N moment lookups (default {DEFAULT_FARFIELD_TAPS}; 2 is the accuracy knob)")
     parser.add_argument("--parts", action="store_true",
                         help="also time the far field with one part taken out at a time (timings only)")
     parser.add_argument("--branch-probe", action="store_true",
@@ -216,6 +235,8 @@ def main(argv=None) -> int:
             return 0
     if args.asset is None:
         parser.error("an asset is required (or --branch-probe alone)")
+    if not 1 <= args.taps <= 4:
+        parser.error(f"--taps must be from 1 to 4, got {args.taps}")
 
     from burnish.scene.loading import load_any
 
@@ -232,11 +253,12 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="burnish-farfield-bench-") as tmp:
         renderers = {None: Renderer(ctx, scene)}
         if args.parts:
-            for k, (name, (scratch_filter, substitutions, _)) in enumerate(PARTS.items()):
+            for k, (name, (scratch_filter, substitutions, _)) in enumerate(parts(args.taps).items()):
                 shaders = patched_shader_copy(Path(tmp) / str(k), substitutions, "farfield_bench --parts (PARTS)")
                 renderers[name] = Renderer(ctx, scene, programs=ProgramCache(ctx, search_dirs=(shaders,)))
                 rows.append((name, scratch_filter, name))
-        settings = {f: RenderSettings(args.size, args.size, use_environment=False, scratch_filter=f) for f in FILTERS}
+        settings = {f: RenderSettings(args.size, args.size, use_environment=False, scratch_filter=f,
+                                      farfield_taps=args.taps) for f in FILTERS}
         wall = {label: [] for label, _, _ in rows}
         cpu = {label: [] for label, _, _ in rows}
         try:
@@ -261,7 +283,7 @@ def main(argv=None) -> int:
               f"{median_cpu * 1e3:.1f} ms, {median_cpu / reference_cpu - 1.0:+.1%}; min {min(wall[label]) * 1e3:.1f} ms: "
               f"{low:+.1%}; {args.runs} interleaved runs, {args.size}²)")
     if args.parts:
-        print("\n".join(f"  {name}: {what}" for name, (_, _, what) in PARTS.items()))
+        print("\n".join(f"  {name}: {what}" for name, (_, _, what) in parts(args.taps).items()))
     return 0
 
 

@@ -11,7 +11,9 @@ per pixel, under its directional light and, lights off, under the studio map. At
   monotonically).
 - **methods** (viewer, 1 sample per pixel): ``mip``, the mipmapped Δ of today's
   trilinear-filtered scratch map (``scratch_filter="mip"``); ``farfield``, the far-field lobe
-  (issue 15 item 2, ``scratch_filter="farfield"``, when the viewer has the setting); ``base``,
+  (issue 15 item 2, ``scratch_filter="farfield"``, when the viewer has the setting), and
+  ``farfield2``, the same with 2 × 2 moment lookups per footprint (``farfield_taps=2``, spec eq.
+  (F10)), the accuracy knob; ``base``,
   the base level only (``scratch_filter="base"`` with ``conformance_sampling``: bilinear, no
   mipmaps; the scene's only texture is the scratch map, so before the far field existed
   ``conformance_sampling`` alone was the same thing).
@@ -53,8 +55,9 @@ FULL_SIZE = 64                          # the cameras' design size (tools/sample
 ENV_FILE = "environments/studio.exr"
 ENV_ROTATION_DEGREES = 30.0
 SCENES = ("punctual", "studio")
-METHODS = ("mip", "farfield", "base")
+METHODS = ("mip", "farfield", "farfield2", "base")
 METHOD_LABELS = {"truth": "ground truth", "mip": "(a) mipmapped Δ", "farfield": "(b) far field",
+                 "farfield2": "(b′) far field, 2 × 2 taps",
                  "base": "(c) base level, 1 spp"}
 SEED = 20261217
 
@@ -77,7 +80,9 @@ class Config:
 
 #: Frame times at 512² punctual (shorter frames are mostly overhead: 128² gave −1 % and +54 % for the
 #: far field in two runs) and 128² under the studio (MIS 512 takes seconds a frame on llvmpipe).
-FULL = Config(size=48, min_rays=8, env_spp=512, frames=16, window=12, time_size=512, rounds=7, time_size_env=128)
+#: env_spp 4096 (was 512): at 512 the studio truth's Monte Carlo noise added 0.03 to the far field's
+#: relative L1 at 8 : 1 (0.389 against 0.358 at 16384 samples; 0.360 at 4096).
+FULL = Config(size=48, min_rays=8, env_spp=4096, frames=16, window=12, time_size=512, rounds=7, time_size_env=128)
 QUICK = Config(size=8, min_rays=2, env_spp=8, frames=3, window=4, time_size=32, rounds=1,
                levels=(0, 3), viewer_samples=8)
 
@@ -101,19 +106,29 @@ def has_farfield() -> bool:
     return "scratch_filter" in RenderSettings.__dataclass_fields__
 
 
+def has_farfield_taps() -> bool:
+    """Whether this viewer has the far field's tap count (RenderSettings.farfield_taps)."""
+    from ..renderer import RenderSettings
+
+    return "farfield_taps" in RenderSettings.__dataclass_fields__
+
+
 def method_settings(method: str, base):
     """RenderSettings of a method over ``base`` (a RenderSettings)."""
     if has_farfield():
-        filters = {"mip": "mip", "farfield": "farfield", "base": "base"}
+        filters = {"mip": "mip", "farfield": "farfield", "farfield2": "farfield", "base": "base"}
         conformance = method == "base"
-        return replace(base, scratch_filter=filters[method], conformance_sampling=conformance)
-    if method == "farfield":
+        taps = {"farfield_taps": 2 if method == "farfield2" else 1} if has_farfield_taps() else {}
+        return replace(base, scratch_filter=filters[method], conformance_sampling=conformance, **taps)
+    if method in ("farfield", "farfield2"):
         raise ValueError("this viewer has no far-field scratch filter (RenderSettings.scratch_filter)")
     return replace(base, conformance_sampling=method == "base")
 
 
 def methods() -> tuple[str, ...]:
-    return METHODS if has_farfield() else tuple(m for m in METHODS if m != "farfield")
+    if not has_farfield():
+        return tuple(m for m in METHODS if m not in ("farfield", "farfield2"))
+    return METHODS if has_farfield_taps() else tuple(m for m in METHODS if m != "farfield2")
 
 
 # --- scene and cameras ---------------------------------------------------------------------------
@@ -318,16 +333,16 @@ def format_table(payload: dict) -> str:
     chosen = payload["methods"]
     head = f"  {'scene':<9}{'min.':>5}{'rays':>6}"
     for m in chosen:
-        head += f"{m + ' FLIP':>14}{m + ' L1':>12}"
-    head += f"{'ref N/2 FLIP':>14}{'ref N/2 L1':>12}" + "".join(f"{'Δt ' + m:>12}" for m in ("truth", *chosen))
+        head += f"{m + ' FLIP':>16}{m + ' L1':>14}"
+    head += f"{'ref N/2 FLIP':>14}{'ref N/2 L1':>12}" + "".join(f"{'Δt ' + m:>14}" for m in ("truth", *chosen))
     lines = ["minification: error against the supersampled ground truth (FLIP mean, relative L1), "
              "reference convergence, temporal change (mean |ΔI| / mean I per frame)", head]
     for r in payload["rows"]:
         line = f"  {r['scene']:<9}{str(r['texels_per_pixel']) + ':1':>5}{r['rays']:>6}"
         for m in chosen:
-            line += f"{r['errors'][m]['flip']:>14.4f}{r['errors'][m]['rel_l1']:>12.4f}"
+            line += f"{r['errors'][m]['flip']:>16.4f}{r['errors'][m]['rel_l1']:>14.4f}"
         line += f"{r['convergence']['flip']:>14.4f}{r['convergence']['rel_l1']:>12.4f}"
-        line += "".join(f"{r['temporal'][m]:>12.4f}" for m in ("truth", *chosen))
+        line += "".join(f"{r['temporal'][m]:>14.4f}" for m in ("truth", *chosen))
         lines.append(line)
     for scene in dict.fromkeys(r["scene"] for r in payload["rows"]):
         times = next(r["time_ms"] for r in payload["rows"] if r["scene"] == scene)
@@ -357,7 +372,7 @@ def plot(payload: dict, folder: Path) -> list[Path]:
     plt = _pyplot()
     rows = payload["rows"]
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
-    colours = {"truth": "black", "mip": "tab:red", "farfield": "tab:blue", "base": "tab:orange"}
+    colours = {"truth": "black", "mip": "tab:red", "farfield": "tab:blue", "farfield2": "tab:purple", "base": "tab:orange"}
     fig, axes = plt.subplots(len(scenes), 4, figsize=(16, 3.6 * len(scenes)), squeeze=False)
     for ax_row, scene in zip(axes, scenes):
         mine = [r for r in rows if r["scene"] == scene]
@@ -411,7 +426,8 @@ def plot(payload: dict, folder: Path) -> list[Path]:
 PICTURE_EXPOSURE = {"punctual": 0.1, "studio": 1.5}
 LABEL_WIDTH = 92
 #: Row labels of the picture (ASCII: PIL's default bitmap font has no Δ).
-PICTURE_LABELS = {"truth": "ground truth", "mip": "mipmapped delta", "farfield": "far field", "base": "base, 1 spp"}
+PICTURE_LABELS = {"truth": "ground truth", "mip": "mipmapped delta", "farfield": "far field",
+                  "farfield2": "far field 2x2", "base": "base, 1 spp"}
 
 
 def picture(images: dict, payload: dict, path: Path) -> Path:
