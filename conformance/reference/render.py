@@ -12,6 +12,13 @@ shifts of :func:`.sequences.replicated_uniforms`), one block per sub-pixel ray, 
 grouping by material. The result depends on the seed, the
 options and the scene only, never on the number of workers or on the order tiles finish.
 
+Adaptive samples (``refine``): after that first pass, a caller's rule may give pixels a sample
+scale s (a power of two up to :data:`MAX_REFINE_SCALE`). Every pixel with s > 1 is rendered again
+from fresh random streams (``SeedSequence(seed, spawn_key=(REFINE_STREAM, s, k))`` for its k-th
+chunk) with s times the samples per ray, and that render replaces the first pass's there. The
+first pass only chooses the pixels, it is not averaged in, so a pixel chosen because its first
+estimate happened to be noisy is not biased by it.
+
 Outputs, per pixel
 ------------------
 - ``radiance`` (H, W, 3) float64, linear.
@@ -21,7 +28,8 @@ Outputs, per pixel
   None when nothing is Monte Carlo (no environment).
 - ``plain_variance`` (H, W, 3) float64, the same with v_j = s_j² / K (s_j² the sample variance
   of ray j's K samples): what a plain Monte Carlo estimator with independent samples and the same
-  strategies would have at the same samples per pixel, the noise ``conform check`` allows a
+  strategies would have at the nominal samples per pixel (``env_samples_per_pixel``; a refined
+  pixel's, measured at s times those, is multiplied by s), the noise ``conform check`` allows a
   candidate; None without an environment.
 - ``coverage`` (H, W) uint8: :data:`BACKGROUND` (no sub-pixel ray hit), :data:`INTERIOR` (all
   hit the same primitive, with geometric normals within :data:`CREASE_DEGREES` of each other)
@@ -62,6 +70,11 @@ CREASE_DEGREES = 30.0
 BATCH_SAMPLES = 16384
 #: Fewest Monte Carlo samples per sub-pixel ray: the variance needs two.
 MIN_SAMPLES_PER_RAY = 2
+#: Largest sample scale of the adaptive pass (``refine``): a pixel gets at most this many times
+#: the nominal samples (σ falls by its square root, 8 × here).
+MAX_REFINE_SCALE = 64
+#: First spawn-key word of the adaptive pass's random streams; tile indices stay far below it.
+REFINE_STREAM = 1 << 30
 
 
 @dataclass
@@ -92,7 +105,7 @@ _JOB: _Job | None = None    # the job of a worker process (set by its initialize
 
 
 def render(scene, *, camera=None, size=(64, 64), supersample=4, env_samples=64, seed=0, technique="mdf",
-           workers=2, progress=False) -> ReferenceImage:
+           workers=2, progress=False, refine=None) -> ReferenceImage:
     """Render a scene with the float64 reference renderer.
 
     Parameters
@@ -108,6 +121,9 @@ def render(scene, *, camera=None, size=(64, 64), supersample=4, env_samples=64, 
     technique : "mdf" (the spec), "normal-map" (the paper's naive baseline) or "none" (no scratches)
     workers : processes to use (1: this process)
     progress : show a tqdm bar (on stderr)
+    refine : None, or a function of the first pass's ReferenceImage returning (H, W) integer
+        sample scales, each 1 or a power of two up to :data:`MAX_REFINE_SCALE` (see the module
+        docstring); ignored without an environment
 
     Returns
     -------
@@ -157,7 +173,7 @@ def render(scene, *, camera=None, size=(64, 64), supersample=4, env_samples=64, 
         # delay: renders shorter than a second show no bar; disable=None: only on a terminal.
         bar = tqdm(total=len(tiles), desc="reference", unit="tile", leave=False, delay=1.0, disable=None)
     try:
-        for (ty, tx), (rad, var, plain, cov) in zip(tiles, _run_tiles(job, tiles, workers)):
+        for (ty, tx), (rad, var, plain, cov) in zip(tiles, _run(job, _render_tile, tiles, workers)):
             radiance[ty:ty + side, tx:tx + side] = rad
             variance[ty:ty + side, tx:tx + side] = var
             plain_variance[ty:ty + side, tx:tx + side] = plain
@@ -167,6 +183,11 @@ def render(scene, *, camera=None, size=(64, 64), supersample=4, env_samples=64, 
     finally:
         if bar is not None:
             bar.close()
+    refined = {}
+    if refine is not None and samples:
+        scale = _refine_scales(refine(ReferenceImage(radiance, variance, coverage, {}, plain_variance)),
+                               (height, width))
+        refined = _refine(job, scale, radiance, variance, plain_variance, workers, progress)
     finished = time.perf_counter()
     metadata = {
         "renderer": "burnish.conformance.reference",
@@ -195,6 +216,7 @@ def render(scene, *, camera=None, size=(64, 64), supersample=4, env_samples=64, 
             "rotation": environment.rotation, "intensity": environment.intensity},
         "shadows": "none",
         "monte_carlo": bool(samples),
+        "refined": refined or None,
         "prepare_s": round(prepared - started, 3),
         "wall_time_s": round(finished - started, 3),
         "source": scene.source,
@@ -204,24 +226,26 @@ def render(scene, *, camera=None, size=(64, 64), supersample=4, env_samples=64, 
                           plain_variance if samples else None)
 
 
-def _run_tiles(job, tiles, workers):
-    if workers == 1 or len(tiles) == 1:
+def _run(job, function, items, workers):
+    """function(item) for each item, in order, with ``job`` as the worker's job (in processes
+    forked from this one when workers > 1)."""
+    if workers == 1 or len(items) == 1:
         global _JOB
-        _JOB = job
+        previous, _JOB = _JOB, job
         try:
-            for tile in tiles:
-                yield _render_tile(tile)
+            for item in items:
+                yield function(item)
         finally:
-            _JOB = None
+            _JOB = previous
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     context = multiprocessing.get_context(method)
-    with ProcessPoolExecutor(max_workers=min(workers, len(tiles)), mp_context=context,
+    with ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=context,
                              initializer=_set_job, initargs=(job,)) as pool:
-        yield from pool.map(_render_tile, tiles)
+        yield from pool.map(function, items)
 
 
 def _tile_side(rays_per_pixel, samples):
@@ -252,6 +276,16 @@ def _render_tile(tile):
     th, tw = min(side, height - ty), min(side, width - tx)
     s = len(job.offsets)
     jj, ii = np.meshgrid(np.arange(ty, ty + th), np.arange(tx, tx + tw), indexing="ij")
+    tile_index = (ty // side) * (-(-width // side)) + tx // side
+    rad, pixel_var, pixel_plain, owner, normals = _render_pixels(job, ii.ravel(), jj.ravel(), (tile_index,))
+    return (rad.reshape(th, tw, 3), pixel_var.reshape(th, tw, 3), pixel_plain.reshape(th, tw, 3),
+            _coverage(owner.reshape(th, tw, s), normals.reshape(th, tw, s, 3)))
+
+
+def _render_pixels(job, ii, jj, spawn_key):
+    """Pixels (ii[k], jj[k]): radiance, variance and plain variance (P, 3) and the sub-pixel rays'
+    owners (P, N²) and facing normals (P, N², 3); random numbers from SeedSequence(seed, spawn_key)."""
+    s = len(job.offsets)
     px = (ii.reshape(-1, 1) + job.offsets[None, :, 0]).ravel()
     py = (jj.reshape(-1, 1) + job.offsets[None, :, 1]).ravel()
     origin, direction, t_min, t_max = generate_rays(job.camera, job.size, px, py)
@@ -266,8 +300,7 @@ def _render_tile(tile):
     unit_dir = direction / np.linalg.norm(direction, axis=1, keepdims=True)
     u = None
     if job.samples:
-        tile_index = (ty // side) * (-(-width // side)) + tx // side
-        rng = np.random.default_rng(np.random.SeedSequence(job.seed, spawn_key=(tile_index,)))
+        rng = np.random.default_rng(np.random.SeedSequence(job.seed, spawn_key=tuple(spawn_key)))
         u = replicated_uniforms(rng, count, job.samples, 2 * len(STRATEGIES)).reshape(
             count, job.samples, len(STRATEGIES), 2)
         missed = ~hits.hit
@@ -279,10 +312,61 @@ def _render_tile(tile):
             part = rows[begin:begin + batch]
             value[part], var[part], plain[part], normals[part] = _shade(job, int(instance), part, hits, unit_dir,
                                                                          None if u is None else u[part])
-    rad = value.reshape(th, tw, s, 3).mean(axis=2)
-    pixel_var = var.reshape(th, tw, s, 3).sum(axis=2) / (s * s)
-    pixel_plain = plain.reshape(th, tw, s, 3).sum(axis=2) / (s * s)
-    return rad, pixel_var, pixel_plain, _coverage(owner.reshape(th, tw, s), normals.reshape(th, tw, s, 3))
+    pixels = len(ii)
+    rad = value.reshape(pixels, s, 3).mean(axis=1)
+    pixel_var = var.reshape(pixels, s, 3).sum(axis=1) / (s * s)
+    pixel_plain = plain.reshape(pixels, s, 3).sum(axis=1) / (s * s)
+    return rad, pixel_var, pixel_plain, owner.reshape(pixels, s), normals.reshape(pixels, s, 3)
+
+
+def _refine_scales(scale, shape):
+    """Check a refine rule's answer: (H, W) integers, each 1 or a power of two ≤ MAX_REFINE_SCALE."""
+    scale = np.asarray(scale)
+    if scale.shape != shape or not np.issubdtype(scale.dtype, np.integer):
+        raise ValueError(f"refine must return {shape} integer sample scales, not {scale.shape} {scale.dtype}")
+    bad = (scale < 1) | (scale > MAX_REFINE_SCALE) | ((scale & (scale - 1)) != 0)
+    if bad.any():
+        raise ValueError(f"refine's sample scales must be 1 or powers of two up to {MAX_REFINE_SCALE}, "
+                         f"not {sorted(set(scale[bad].tolist()))[:5]}")
+    return scale.astype(np.int64)
+
+
+def _render_chunk(chunk):
+    ii, jj, key = chunk
+    rad, var, plain, _, _ = _render_pixels(_JOB, ii, jj, key)
+    return rad, var, plain
+
+
+def _refine(job, scale, radiance, variance, plain_variance, workers, progress):
+    """The adaptive pass (module docstring): re-render every pixel with scale s > 1 at s × the
+    samples into the three images; returns {str(s): pixels} for the metadata."""
+    from dataclasses import replace
+
+    counts = {}
+    rays_per_pixel = len(job.offsets)
+    for s in sorted(int(v) for v in np.unique(scale[scale > 1])):
+        jj, ii = np.nonzero(scale == s)
+        counts[str(s)] = int(len(ii))
+        sub = replace(job, samples=job.samples * s)
+        per_chunk = max(1, TILE_SAMPLES // (rays_per_pixel * sub.samples))
+        chunks = [(ii[k:k + per_chunk], jj[k:k + per_chunk], (REFINE_STREAM, s, n))
+                  for n, k in enumerate(range(0, len(ii), per_chunk))]
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=len(chunks), desc=f"reference ×{s}", unit="chunk", leave=False, delay=1.0, disable=None)
+        try:
+            for (ci, cj, _), (rad, var, plain) in zip(chunks, _run(sub, _render_chunk, chunks, workers)):
+                radiance[cj, ci] = rad
+                variance[cj, ci] = var
+                plain_variance[cj, ci] = plain * s      # at the nominal samples (module docstring)
+                if bar is not None:
+                    bar.update(1)
+        finally:
+            if bar is not None:
+                bar.close()
+    return counts
 
 
 def _shade(job, instance, rows, hits, unit_dir, u):

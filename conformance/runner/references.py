@@ -64,8 +64,50 @@ def load_reference(case, folder=REFERENCES_DIR) -> StoredReference:
                            read_coverage(paths["coverage"]), metadata, variances.get("plain_variance"))
 
 
+#: The adaptive pass of the environment references (conformance/README.md, "Environment
+#: references"): the aim is σ_ref ≤ ¼ of the budget without its noise part. The first pass's
+#: variance comes from 8 replicates per ray (±50 % at one σ), so the rule aims lower, at
+#: ADAPTIVE_NOISE_SHARE. Pixels are refined in order of need, until ADAPTIVE_INTERIOR_SHARE of the
+#: interior meets it: the rest, which would each cost more than the 92nd percentile pixel, keep the
+#: nominal samples (the aim is stated at the 90th percentile). No pixel takes more than
+#: render.MAX_REFINE_SCALE × the nominal samples.
+ADAPTIVE_NOISE_SHARE = 0.22
+ADAPTIVE_INTERIOR_SHARE = 0.92
+
+
+def adaptive_parameters() -> dict:
+    """The adaptive pass's rule as the metadata records it (a change marks references stale)."""
+    from burnish.conformance.reference.render import MAX_REFINE_SCALE
+
+    return {"noise_share": ADAPTIVE_NOISE_SHARE, "interior_share": ADAPTIVE_INTERIOR_SHARE,
+            "max_scale": MAX_REFINE_SCALE}
+
+
+def refine_rule(case):
+    """The ``refine`` function of the reference renderer for ``case`` (see ADAPTIVE_NOISE_SHARE):
+    the first pass's image → (H, W) sample scales, powers of two."""
+    from burnish.conformance.reference.render import MAX_REFINE_SCALE
+
+    from .budget import noise_share
+    from .compare import BACKGROUND, EDGE, INTERIOR
+
+    def scales(first):
+        q = noise_share(first.radiance, first.variance, case.tolerance, first.coverage == EDGE).max(axis=-1)
+        need = (q / ADAPTIVE_NOISE_SHARE) ** 2              # σ falls as 1/√samples
+        interior = first.coverage == INTERIOR
+        limit = float(np.quantile(need[interior], ADAPTIVE_INTERIOR_SHARE)) if interior.any() else 0.0
+        chosen = (need > 1.0) & (need <= max(limit, 1.0)) & (first.coverage != BACKGROUND)
+        scale = np.ones(need.shape, np.int64)
+        steps = np.ceil(np.log2(need[chosen])).astype(np.int64)
+        scale[chosen] = np.minimum(np.left_shift(1, steps), MAX_REFINE_SCALE)
+        return scale
+
+    return scales
+
+
 def is_current(case, folder=REFERENCES_DIR) -> bool:
-    """True when the stored reference was made by the current model code for these case parameters."""
+    """True when the stored reference was made by the current model code for these case parameters
+    (and, for a Monte Carlo case, by the current adaptive rule)."""
     from burnish.conformance.reference.render import code_hash
 
     case = case.reference_case
@@ -73,6 +115,8 @@ def is_current(case, folder=REFERENCES_DIR) -> bool:
     if not path.is_file():
         return False
     meta = json.loads(path.read_text())
+    if meta.get("monte_carlo") and meta.get("adaptive") != adaptive_parameters():
+        return False
     return meta.get("code_sha256") == code_hash() and meta.get("case_digest") == case.parameters_digest()
 
 
@@ -86,11 +130,14 @@ def regenerate_case(case, folder=REFERENCES_DIR, workers=2, progress=True) -> di
     supersample = case.data.get("footprint", {}).get("referenceSupersample", case.data["supersample"])
     result = render(scene, camera=scene.cameras[case.data["camera"]], size=case.size,
                     supersample=supersample, env_samples=ref["envSamples"], seed=ref["seed"],
-                    technique=case.data["technique"], workers=workers, progress=progress)
+                    technique=case.data["technique"], workers=workers, progress=progress,
+                    refine=refine_rule(case))
     # The asset as the case names it (repository-relative), not the loader's absolute path:
     # stored metadata must not depend on where the repository is checked out.
     result.metadata.update({"source": case.data["asset"], "case": case.id, "case_digest": case.parameters_digest(),
                             "spp": result.metadata.get("env_samples_per_pixel", 0)})
+    if result.metadata.get("monte_carlo"):
+        result.metadata["adaptive"] = adaptive_parameters()
     folder.mkdir(parents=True, exist_ok=True)
     write(result, folder, case.id)
     return result.metadata

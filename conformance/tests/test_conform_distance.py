@@ -109,7 +109,7 @@ def test_viewer_far_field_passes_the_distance_case(case):
 def test_far_field_taps_bring_the_studio_case_closer_to_its_footprint_average():
     """The far field's 2 × 2 moment lookups (spec eq. (F10)) give the moments the pixel box's shape:
     against the stored footprint average of the 8 : 1 studio case, per-pixel relative L1 fell from
-    0.341 (one lookup) to 0.314 (measured on llvmpipe, viewer at the case's 512 samples). Both pass
+    0.339 (one lookup) to 0.312 (measured on llvmpipe, viewer at the case's 512 samples). Both pass
     the case. 0.95 × keeps the order with room for another GL's rounding and the viewer's noise."""
     case = next(c for c in CASES if c.id == "minification-8to1-studio-env-only")
     reference = load_reference(case).radiance
