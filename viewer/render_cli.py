@@ -31,6 +31,9 @@ examples:
   burnish render samples/fig12-scratched-plate-point-light.gltf -o mip.png --orbit 0 60 12 --scratch-filter mip
       the scratch map from far away as plain mipmapping filters it (the default, farfield, keeps
       the scratches' dulling: spec §4.10)
+  burnish render samples/minification-ladder.gltf -o far.png --camera 5 --size 256 256 --farfield-taps 2
+      the scratched plate at 8 texels per pixel with the far field's 2 x 2 moment lookups (the
+      accuracy setting; the default, 1, costs a quarter of the lookups: spec §4.10)
   burnish render samples/usd/fig12-scratched-plate-point-light.usdc -o usd.png
       a USD stage (converted with `burnish convert`), through the same scene model
   burnish render samples/khr-anisotropy-scratches.glb -o case.exr --size 160 80 --supersample 2 \

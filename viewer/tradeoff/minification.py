@@ -99,18 +99,21 @@ def supersample(level: int, config: Config, half: bool = False) -> int:
     return n // 2 if half else n
 
 
-def has_farfield() -> bool:
-    """Whether this viewer has the far-field scratch filter (RenderSettings.scratch_filter)."""
+def _has_setting(name: str) -> bool:
+    """Whether this viewer's RenderSettings has the field ``name`` (older viewers lack some)."""
     from ..renderer import RenderSettings
 
-    return "scratch_filter" in RenderSettings.__dataclass_fields__
+    return name in RenderSettings.__dataclass_fields__
+
+
+def has_farfield() -> bool:
+    """Whether this viewer has the far-field scratch filter (RenderSettings.scratch_filter)."""
+    return _has_setting("scratch_filter")
 
 
 def has_farfield_taps() -> bool:
     """Whether this viewer has the far field's tap count (RenderSettings.farfield_taps)."""
-    from ..renderer import RenderSettings
-
-    return "farfield_taps" in RenderSettings.__dataclass_fields__
+    return _has_setting("farfield_taps")
 
 
 def method_settings(method: str, base):
