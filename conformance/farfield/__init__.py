@@ -10,18 +10,20 @@ the same family, widened by Σ (Toksvig's idea, exact for Gaussian lobes), then 
 the spec's own warp, so that Σ = 0 is exactly the per-texel deformation. A real map is mostly flat,
 so the footprint is split first (:func:`.moments.mixture_moments`, spec eq. (F11)–(F13)): its flat
 core (|Δ| ≤ FLAT_DELTA) keeps the material's own lobe, only the rest is widened
-(:func:`.lobe.d_far_field_mixture`).
+(:func:`.lobe.d_far_field_mixture`). A scratch's Δ lies along its normal, so the rest is a fan of
+lines, not an ellipse: its covariance is split into two lines of the same mean (:func:`.lobe.line_split`,
+eq. (F14)), each widened on its own.
 
 This package lives apart from ``conformance/model`` on purpose: the stored references carry a
 hash of that folder, and nothing here changes the normative pixel. The viewer's GLSL twin is
 ``viewer/shaders/farfield.glsl`` (same names: ``d_far_field`` ↔ ``D_FarField``).
 """
 
-from .lobe import (LOBE_PRECISION_SCALE, d_far_field, d_far_field_mixture, far_field_lobe, far_field_scale,
-                   lobe_precision, symmetric_eigen2)
+from .lobe import (LINE_SHARE, LOBE_PRECISION_SCALE, d_far_field, d_far_field_mixture, far_field_lobe,
+                   far_field_scale, line_split, lobe_precision, symmetric_eigen2)
 from .moments import (FLAT_DELTA, covariance, delta_moments, footprint_statistics, mixture_moments, moment_mip_chain,
                       transform_mixture_moments, transform_moments)
 
-__all__ = ["FLAT_DELTA", "LOBE_PRECISION_SCALE", "covariance", "d_far_field", "d_far_field_mixture", "delta_moments",
-           "far_field_lobe", "far_field_scale", "footprint_statistics", "lobe_precision", "mixture_moments",
-           "moment_mip_chain", "symmetric_eigen2", "transform_mixture_moments", "transform_moments"]
+__all__ = ["FLAT_DELTA", "LINE_SHARE", "LOBE_PRECISION_SCALE", "covariance", "d_far_field", "d_far_field_mixture",
+           "delta_moments", "far_field_lobe", "far_field_scale", "footprint_statistics", "line_split", "lobe_precision",
+           "mixture_moments", "moment_mip_chain", "symmetric_eigen2", "transform_mixture_moments", "transform_moments"]

@@ -26,6 +26,14 @@ from ..model.warp import d_deformed
 LOBE_PRECISION_SCALE = {"ashikhmin-shirley": 1.0, "ward": 2.0, "ggx": 2.0}
 #: Widths past 1 leave the range of spec §3.2 (α ∈ (0, 1]); at α = 1 GGX is uniform on the disk.
 ALPHA_MAX = 1.0
+#: β of eq. (F14): the share of the rest's minor variance λ_min that the two lines' angle explains
+#: (the other 1 − β is their width). A scratch's Δ lies along its own normal, so a footprint's rest is
+#: a fan of lines through the origin, not an ellipse. Measured on the ladder (punctual, the
+#: reference's own rays, the footprint's exact moments), FLIP at 8, 16, 32 : 1 with β = 0 (one
+#: widened lobe), 0.4, 0.6, 0.8: 0.151, 0.135, 0.121, 0.124 / 0.188, 0.143, 0.117, 0.135 /
+#: 0.222, 0.168, 0.120, 0.138; on the ladder re-textured with the random and the mixed maps, 0.6
+#: was better than 0 and 0.4 too (spec §4.10).
+LINE_SHARE = 0.3
 
 _DISTRIBUTIONS = {"ashikhmin-shirley": d_ashikhmin_shirley, "ward": d_ward, "ggx": d_ggx}
 
@@ -128,6 +136,39 @@ def far_field_scale(distribution, params, rotation, sigma):
 
 
 @quiet
+def line_split(sigma, share=LINE_SHARE):
+    """The rest's covariance as two lines of the same mean, Σ± = Σ ± k S; spec eq. (F14).
+
+    Each line is a Gaussian whose long axis L is turned by ±δ from Σ's major axis v, with the
+    width ε = (1 − β) λ_min across it; the two average to Σ exactly for every β ∈ [0, 1]
+    (L cos²δ + ε sin²δ = λ_max, L sin²δ + ε cos²δ = λ_min). Their difference is the traceless
+    k (v uᵀ + u vᵀ), u ⊥ v, with k = ½ (L − ε) sin 2δ = √(β λ_min (λ_max − λ_min + β λ_min)), and
+    v uᵀ + u vᵀ = [[−2Σxy, Σxx − Σyy], [Σxx − Σyy, 2Σxy]] / (λ_max − λ_min): no angle is formed.
+    β = 0 gives Σ± = Σ; an isotropic Σ (λ_max = λ_min) takes v = x.
+
+    Parameters
+    ----------
+    sigma : (..., 3) float64, (Σxx, Σyy, Σxy), PSD (:func:`.moments.covariance`)
+    share : β in [0, 1]
+
+    Returns
+    -------
+    (Σ₊, Σ₋) : two (..., 3) float64, each PSD
+    """
+    sigma = as_real(sigma)
+    sxx, syy, sxy = sigma[..., 0], sigma[..., 1], sigma[..., 2]
+    spread = np.hypot(sxx - syy, 2.0 * sxy)                  # λ_max − λ_min
+    minor = np.maximum(0.5 * (sxx + syy - spread), 0.0)      # λ_min
+    k = np.sqrt(share * minor * (spread + share * minor))
+    round_ = spread <= 0.0
+    safe = np.where(round_, 1.0, spread)
+    a = np.where(round_, 0.0, -2.0 * sxy / safe)
+    b = np.where(round_, 1.0, (sxx - syy) / safe)
+    return tuple(np.stack((sxx + sign * k * a, syy - sign * k * a, sxy + sign * k * b), axis=-1)
+                 for sign in (1.0, -1.0))
+
+
+@quiet
 def d_far_field(h, mu, sigma, distribution, params, rotation=0.0, mode="linear", energy_conserving=False):
     """The far-field deformed distribution, eq. (F9): scale · D_{params'}(R(−θ') U(p'; μ)).
 
@@ -160,8 +201,8 @@ def d_far_field(h, mu, sigma, distribution, params, rotation=0.0, mode="linear",
 
 @quiet
 def d_far_field_mixture(h, core_share, mu, sigma, distribution, params, rotation=0.0, mode="linear",
-                        energy_conserving=False):
-    """The two-part far field, eq. (F13): c · D(h) + (1 − c) · D_far(h; μ, Σ).
+                        energy_conserving=False, line_share=LINE_SHARE):
+    """The two-part far field, eq. (F13), (F14): c · D(h) + (1 − c) · ½ (D_far(h; μ, Σ₊) + D_far(h; μ, Σ₋)).
 
     The footprint's flat core (share c, |Δ| ≤ FLAT_DELTA) keeps the material's own lobe, undeformed
     (Δ = 0: the warp and the energy factor are the identity); the rest is the widened lobe of
@@ -174,14 +215,18 @@ def d_far_field_mixture(h, core_share, mu, sigma, distribution, params, rotation
     core_share : (...) float64 in [0, 1]
     mu, sigma : the rest's mean and covariance (:func:`.moments.footprint_statistics`)
     distribution, params, rotation, mode, energy_conserving : as :func:`d_far_field`
+    line_share : β of :func:`line_split` (0: the rest is one widened lobe, eq. (F9))
 
     Returns
     -------
-    (...) float64; c = 0 is :func:`d_far_field`, and c = 0 with Σ = 0 the per-texel model.
+    (...) float64; c = 0 with β = 0 is :func:`d_far_field`, and c = 0 with Σ = 0 the per-texel model
+    (Σ± = 0 then).
     """
     _check(distribution)
     h, core_share = as_real(h, core_share)
-    rest = d_far_field(h, mu, sigma, distribution, params, rotation, mode, energy_conserving)
+    plus, minus = line_split(sigma, line_share)
+    rest = 0.5 * (d_far_field(h, mu, plus, distribution, params, rotation, mode, energy_conserving)
+                  + d_far_field(h, mu, minus, distribution, params, rotation, mode, energy_conserving))
     if mode == "none":
         return rest
     d = _DISTRIBUTIONS[distribution]

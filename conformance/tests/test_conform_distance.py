@@ -17,13 +17,13 @@ from burnish.conformance.runner.references import is_current, load_reference, re
 
 CASES = load_distance_cases()
 
-#: Measured with the two-part far field (flat core + widened rest, spec §4.10 eq. (F11)–(F13)):
-#: boxes outside the budget, of 16, and the range of the box means' relative error (mipmapped Δ
-#: for comparison). The studio case passes (0 of 16, −16 % … +16 % within its Monte Carlo budget;
-#: mip: 16, −99 % … −40 %); the punctual one still fails where the light is seen in the lobe's
-#: tail (the left column: the rest's Gaussian is too wide there, spec §4.10 error term (c)).
+#: Measured with the two-part far field (flat core + the rest as two widened lines, spec §4.10 eq.
+#: (F11)–(F14)): boxes outside the budget, of 16, and the range of the box means' relative error
+#: (mipmapped Δ for comparison). The studio case passes (0 of 16, −16 % … +16 % within its Monte
+#: Carlo budget; mip: 16, −99 % … −40 %); the punctual one still fails where the light is seen in
+#: the lobe's tail (the left column, +26 % … +43 %; with one rest lobe, before eq. (F14), −8 % … +82 %).
 FAR_FIELD_NOT_YET = {
-    "minification-16to1-punctual": "far field: 6 of 16 boxes fail, −8 % … +82 % (mip: 15, −98 % … +78 %)",
+    "minification-16to1-punctual": "far field: 6 of 16 boxes fail, −4 % … +43 % (mip: 15, −98 % … +78 %)",
 }
 
 

@@ -4,7 +4,9 @@ Pinned values, Σ = 0 reducing to the per-texel model exactly, the PSD and non-f
 broadcasting, the moments' mip chain and texture-transform rule, the approximation's error
 bound against the exact expectation over Gaussian Δ (itself checked by seeded Monte Carlo), and
 the two-part far field (flat core + widened rest, eq. (F11)–(F13)) against the exact expectation
-over a footprint whose Δ is half flat.
+over a footprint whose Δ is half flat, and the rest's two lines (eq. (F14)): their algebra, and
+that they come closer than one widened lobe to the exact expectation over real scratch maps'
+footprints.
 """
 
 from __future__ import annotations
@@ -12,15 +14,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from burnish.conformance.farfield import (FLAT_DELTA, covariance, d_far_field, d_far_field_mixture, delta_moments,
-                                          far_field_lobe, footprint_statistics, mixture_moments, moment_mip_chain,
-                                          symmetric_eigen2, transform_mixture_moments, transform_moments)
+from pathlib import Path
+
+from burnish.conformance.farfield import (FLAT_DELTA, LINE_SHARE, covariance, d_far_field, d_far_field_mixture,
+                                          delta_moments, far_field_lobe, footprint_statistics, line_split,
+                                          mixture_moments, moment_mip_chain, symmetric_eigen2,
+                                          transform_mixture_moments, transform_moments)
 from burnish.conformance.model._common import rotate2
 from burnish.conformance.model.distributions import d_ashikhmin_shirley, d_ggx, d_ward
-from burnish.conformance.model.texels import rotate_delta
+from burnish.conformance.model.texels import rotate_delta, scratch_delta
+from burnish.png import read_png
 from burnish.conformance.model.warp import d_deformed
 
 DISTRIBUTIONS = {"ashikhmin-shirley": d_ashikhmin_shirley, "ward": d_ward, "ggx": d_ggx}
+TEXTURES = Path(__file__).resolve().parents[2] / "samples" / "textures"
 PARAMS = {"ashikhmin-shirley": (120.0, 900.0), "ward": (0.08, 0.2), "ggx": (0.1, 0.25)}
 
 
@@ -307,10 +314,11 @@ def test_two_part_far_field_against_the_exact_expectation_over_a_half_flat_footp
     0.14), correlated), a lobe narrower than the spread (the ladder's e = (1000, 200)). The exact
     expectation is w·D(h) + (1 − w)·E_rest (the latter by substitution, as the bound above; the same
     to 4 digits at nq = 160). The two-part far field must stay within the rest's own Gaussian-lobe
-    error (relative L1 ≤ 0.2, measured 0.119 AS, 0.121 Ward), at most a third of the error of the
-    single widened lobe fitted to all points' moments (measured 0.72 AS, 0.67 Ward: it spreads the
-    flat half's bright core over the scratches' width), and hold the core's peak within 5 %
-    (measured +1.0 %; the single lobe: −80 %)."""
+    error (relative L1 ≤ 0.2, measured 0.104 AS, 0.105 Ward with the two lines of eq. (F14); 0.119,
+    0.121 with one widened rest lobe), at most a third of the error of the single widened lobe
+    fitted to all points' moments (measured 0.72 AS, 0.67 Ward: it spreads the flat half's bright
+    core over the scratches' width), and hold the core's peak within 5 % (measured +0.5 %; the
+    single lobe: −80 %)."""
     params = np.array(params)
     rotation, share = 0.3, 0.5
     mu = np.array([0.2, 0.1])
@@ -334,3 +342,78 @@ def test_two_part_far_field_against_the_exact_expectation_over_a_half_flat_footp
     assert error <= 0.2, f"two-part relative L1 {error:.4f}"
     assert error <= error_one / 3.0, f"two-part {error:.4f}, one lobe {error_one:.4f}"
     assert abs(got[peak] / want[peak] - 1.0) <= 0.05, f"peak {got[peak]:.3f} against {want[peak]:.3f}"
+
+
+def test_line_split_averages_to_sigma_and_keeps_each_line_psd():
+    """Eq. (F14): Σ± average to Σ exactly (so the rest keeps its second moments), each is PSD, and
+    each is a line: eigenvalues L = λ_max + λ_min − ε and ε = (1 − β) λ_min, its long axis turned by
+    ±δ from Σ's with cos 2δ = (λ_max − λ_min)/(L − ε). β = 0 and Σ = 0 give Σ± = Σ; a round Σ takes
+    its lines along the diagonals (S's axes on x)."""
+    rng = np.random.default_rng(21)
+    a = rng.normal(0.0, 0.2, (200, 2, 2))
+    m = a @ np.swapaxes(a, 1, 2)
+    sigma = np.stack((m[:, 0, 0], m[:, 1, 1], m[:, 0, 1]), -1)
+    lam, vec = np.linalg.eigh(m)
+    for beta in (0.0, LINE_SHARE, 1.0):
+        plus, minus = line_split(sigma, beta)
+        np.testing.assert_allclose(0.5 * (plus + minus), sigma, rtol=0, atol=1e-15)
+        eps = (1.0 - beta) * lam[:, 0]
+        long = lam[:, 1] + lam[:, 0] - eps
+        for line, sign in ((plus, 1.0), (minus, -1.0)):
+            mat = np.stack((np.stack((line[:, 0], line[:, 2]), -1), np.stack((line[:, 2], line[:, 1]), -1)), -2)
+            got = np.linalg.eigvalsh(mat)
+            np.testing.assert_allclose(got[:, 0], eps, atol=1e-12)
+            np.testing.assert_allclose(got[:, 1], long, rtol=1e-12, atol=1e-14)
+            axis = np.linalg.eigh(mat)[1][:, :, 1]
+            cos2 = 2.0 * np.sum(axis * vec[:, :, 1], -1) ** 2 - 1.0        # cos 2δ from the axes
+            np.testing.assert_allclose(cos2, (lam[:, 1] - lam[:, 0]) / np.maximum(long - eps, 1e-300), atol=1e-9)
+        if beta == 0.0:
+            np.testing.assert_array_equal(plus, sigma)
+    np.testing.assert_array_equal(line_split(np.zeros(3)), (np.zeros(3), np.zeros(3)))
+    plus, minus = line_split(np.array([0.04, 0.04, 0.0]), 0.5)
+    np.testing.assert_allclose(plus, (0.04, 0.04, 0.02), atol=1e-17)
+    np.testing.assert_allclose(minus, (0.04, 0.04, -0.02), atol=1e-17)
+
+
+def _footprint_points(delta, x0, y0, width, per_texel):
+    """Δ of a base-level bilinear field at per_texel² points of each texel of a width² footprint."""
+    h, w = delta.shape[:2]
+    s = (np.arange(width * per_texel) + 0.5) / per_texel - 0.5
+    x, y = np.meshgrid(s + x0, s + y0)
+    i, j = np.floor(x).astype(int), np.floor(y).astype(int)
+    fx, fy = (x - i)[..., None], (y - j)[..., None]
+    texel = lambda jj, ii: delta[jj % h, ii % w]  # noqa: E731 - wrapped lookup
+    return (texel(j, i) * (1 - fx) * (1 - fy) + texel(j, i + 1) * fx * (1 - fy) + texel(j + 1, i) * (1 - fx) * fy
+            + texel(j + 1, i + 1) * fx * fy).reshape(-1, 2)
+
+
+@pytest.mark.parametrize("texture, ratio", [("scratch-directional", 0.95), ("scratch-random", 1.0),
+                                            ("scratch-mixed", 1.0)])
+def test_two_lines_come_closer_than_one_lobe_over_real_footprints(texture, ratio):
+    """Six 24 × 24-texel footprints of a sample scratch map (2 × 2 bilinear points a texel), the
+    ladder's lobe (AS e = (1000, 200), smooth warp): the far field with the rest as two lines (eq.
+    (F14), β = LINE_SHARE) against the exact expectation (the mean of D' over the points), relative
+    L1 over the disk, against the same far field with one widened rest lobe (β = 0). Measured mean
+    0.174 → 0.155 on the directional map (pits within 30° ± 15°, the ladder's: 0.89 ×), 0.233 →
+    0.221 random (0.95 ×), 0.189 → 0.182 mixed (0.96 ×). Bounds: 0.95 × on the directional map,
+    where the fan of lines is the point; no worse on the others."""
+    image = read_png(TEXTURES / f"{texture}.png")
+    delta = scratch_delta(image[..., :3].astype(np.float64), bits=16 if image.dtype == np.uint16 else 8)
+    params = np.array((1000.0, 200.0))
+    d = lambda q: d_ashikhmin_shirley(q, params[0], params[1])  # noqa: E731 - the bound lobe
+    g = np.linspace(-0.9, 0.9, 41)
+    p = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
+    p = p[np.linalg.norm(p, axis=-1) < 0.95]
+    h = np.column_stack((p, np.sqrt(1.0 - np.sum(p * p, 1))))
+    rng = np.random.default_rng(3)
+    errors = {0.0: [], LINE_SHARE: []}
+    for _ in range(6):
+        x0, y0 = rng.integers(0, delta.shape[0], 2)
+        points = _footprint_points(delta, x0, y0, 24, 2)
+        exact = d_deformed(h[:, None, :], points[None], d, "smooth").mean(1)
+        core, mu, sigma = footprint_statistics(mixture_moments(points).mean(0), np.zeros(2), 1.0)
+        for beta in errors:
+            got = d_far_field_mixture(h, core, mu, sigma, "ashikhmin-shirley", params, 0.0, "smooth", line_share=beta)
+            errors[beta].append(np.sum(np.abs(got - exact)) / np.sum(exact))
+    one, two = np.mean(errors[0.0]), np.mean(errors[LINE_SHARE])
+    assert two <= ratio * one, f"two lines {two:.4f}, one lobe {one:.4f}"

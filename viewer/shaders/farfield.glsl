@@ -1,11 +1,12 @@
 // The far-field model of the scratch map (optional technique, spec §4.10): the footprint's Δ is
 // split into its flat core (share c, |Δ| ≤ 0.01) and the rest (μ, Σ); the core keeps the
-// material's lobe at Δ = 0, the rest folds Σ into a widened lobe: E_Δ[D(T⁻¹(h; Δ))] ≈
-// c D(h) + (1 − c) D_{widened}(T⁻¹(h; μ)). The float64 twin is conformance/farfield
-// (same names: covariance ↔ scratchCovariance, footprint_statistics ↔ footprintStatistics,
-// far_field_lobe ↔ farFieldLobe, d_far_field ↔ D_FarField, d_far_field_mixture ↔
-// D_FarFieldMixture). No uniforms; compiled only with USE_SCRATCH_FARFIELD, after lobe.glsl
-// (SurfaceParams, D_Deformed, whose far-field form adds the core, D_FarFieldCore).
+// material's lobe at Δ = 0, the rest is two lines Σ± of the same mean, each folded into a widened
+// lobe: E_Δ[D(T⁻¹(h; Δ))] ≈ c D(h) + (1 − c) ½ Σ± D_{widened±}(T⁻¹(h; μ)). The float64 twin is
+// conformance/farfield (same names: covariance ↔ scratchCovariance, footprint_statistics ↔
+// footprintStatistics, far_field_lobe ↔ farFieldLobe, line_split ↔ lineSplit, d_far_field ↔
+// D_FarField, d_far_field_mixture ↔ D_FarFieldMixture). No uniforms; compiled only with
+// USE_SCRATCH_FARFIELD, after lobe.glsl (SurfaceParams, D_Deformed, whose far-field form adds the
+// core, D_FarFieldCore).
 
 #if !defined(USE_SCRATCH_FARFIELD)
 #error "farfield.glsl needs USE_SCRATCH_FARFIELD"
@@ -97,6 +98,35 @@ void farFieldLobe(inout SurfaceParams s, vec3 sigma)
 #endif
 }
 
+// β of spec eq. (F14) (the model's LINE_SHARE): the share of the rest's minor variance λ_min that
+// the two lines' angle explains; the other 1 − β is their width. A scratch's Δ lies along its own
+// normal, so the rest is a fan of lines through the origin, not an ellipse (spec §4.10).
+const float LINE_SHARE = 0.3;
+
+// The rest's covariance as two lines of the same mean, Σ± = Σ ± k S; spec eq. (F14) (the model's
+// line_split). k = √(β λ_min (λ_max − λ_min + β λ_min)), S = [[−2Σxy, Σxx − Σyy], [Σxx − Σyy, 2Σxy]]
+// / (λ_max − λ_min), with S's axes on x where Σ is round: no angle is formed. Σ± average to Σ.
+void lineSplit(vec3 sigma, out vec3 plus, out vec3 minus)
+{
+    float spread = length(vec2(sigma.x - sigma.y, 2.0 * sigma.z));   // λ_max − λ_min
+    float minor = max(0.5 * (sigma.x + sigma.y - spread), 0.0);      // λ_min
+    float k = sqrt(LINE_SHARE * minor * (spread + LINE_SHARE * minor));
+    bool isotropic = !(spread > 0.0);
+    float a = isotropic ? 0.0 : -2.0 * sigma.z / spread;
+    float b = isotropic ? 1.0 : (sigma.x - sigma.y) / spread;
+    vec3 step = k * vec3(a, -a, b);
+    plus = sigma + step;
+    minus = sigma - step;
+}
+
+// One lobe as both lines (the per-texel model, and eq. (F9) alone): ½ g D + ½ g D = g D exactly.
+void singleLine(inout SurfaceParams s, float scale)
+{
+    s.lineAlpha = s.alpha.xyxy;
+    s.lineAnisotropy = s.anisotropy.xyxy;
+    s.lineScale = vec2(0.5 * scale);
+}
+
 // Spec eq. (F12): a rest mass below this holds no point of the footprint (filtering masses of
 // exactly 1 in float32 leaves 1 − w ≈ 1e-7); the rest's lobe is then the core's, unwidened.
 const float REST_MASS_MIN = 1e-6;
@@ -130,17 +160,29 @@ FootprintStatistics footprintStatistics(vec4 a, vec2 b, vec2 texelDelta, float b
     return f;
 }
 
-// The two-part far field written into s (spec eq. (F13)): the core keeps the material's lobe,
-// undeformed; the rest is the widened lobe at μ, its mass scale times 1 − c.
+// The two-part far field written into s (spec eq. (F13), (F14)): the core keeps the material's
+// lobe, undeformed; the rest is two widened lines at μ, each with ½ (1 − c) of the mass, and the
+// whole rest widened as one lobe stays in s.alpha, s.anisotropy for the sampler and GGX's V.
 void farFieldMixture(inout SurfaceParams s, FootprintStatistics f)
 {
     s.coreShare = f.coreShare;
     s.coreAlpha = s.alpha;
     s.coreAnisotropy = s.anisotropy;
     s.delta = clampDelta(f.mu);
-    // Σ = 0 leaves the lobe as it is (eq. (F7): φ = 0, P' = P, g = 1): skipped where magnified.
-    if (f.sigma != vec3(0.0)) farFieldLobe(s, f.sigma);
-    s.farFieldScale *= 1.0 - f.coreShare;
+    float rest = 1.0 - f.coreShare;
+    // Σ = 0 leaves the lobe as it is (eq. (F7): φ = 0, P' = P, g = 1; Σ± = 0): skipped where magnified.
+    singleLine(s, rest);
+    if (f.sigma != vec3(0.0)) {
+        vec3 plus, minus;
+        lineSplit(f.sigma, plus, minus);
+        SurfaceParams a = s, b = s;
+        farFieldLobe(a, plus);
+        farFieldLobe(b, minus);
+        s.lineAlpha = vec4(a.alpha, b.alpha);
+        s.lineAnisotropy = vec4(a.anisotropy, b.anisotropy);
+        s.lineScale = 0.5 * rest * vec2(a.farFieldScale, b.farFieldScale);
+        farFieldLobe(s, f.sigma);
+    }
 }
 
 // The two-part far-field distribution, spec eq. (F13) (the model's d_far_field_mixture).
@@ -155,5 +197,7 @@ float D_FarFieldMixture(vec3 h, SurfaceParams s, FootprintStatistics f)
 float D_FarField(vec3 h, SurfaceParams s, vec3 sigma)
 {
     farFieldLobe(s, sigma);
+    singleLine(s, s.farFieldScale);
+    s.coreShare = 0.0;
     return D_Deformed(h, s);
 }

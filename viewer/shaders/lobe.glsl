@@ -30,11 +30,16 @@ struct SurfaceParams {
     mat3 tilt;           // columns T̃, B̃, ñ of the naive baseline's tilted frame (tiltedFrame)
 #endif
 #if defined(USE_SCRATCH_FARFIELD)
-    // The two-part far field (farfield.glsl, spec eq. (F12), (F13)); per texel: scale 1, share 0.
-    float farFieldScale; // (1 − c) × the mass scale of the widened rest lobe, eq. (F8)
+    // The two-part far field (farfield.glsl, spec eq. (F12)–(F14)); per texel: share 0 and both
+    // lines the material's own lobe at scale ½. alpha and anisotropy hold the whole rest as one
+    // widened lobe (eq. (F9)): the environment sampler's proposal and GGX's V.
+    float farFieldScale; // the mass scale g of that one widened lobe, eq. (F8)
     float coreShare;     // c, the share of the footprint's flat core
     vec2 coreAlpha;      // the material's own widths and rotation, which the core keeps
     vec2 coreAnisotropy;
+    vec4 lineAlpha;      // the rest's two lines, eq. (F14): widths of Σ₊ (xy) and Σ₋ (zw)
+    vec4 lineAnisotropy; // and their rotations (cos θ', sin θ')
+    vec2 lineScale;      // ½ (1 − c) × each line's mass scale g
 #endif
 };
 
@@ -87,8 +92,28 @@ float D_FarFieldCore(vec3 h, SurfaceParams s)
 }
 #endif
 
+#if defined(USE_SCRATCH_FARFIELD) && (defined(DEFORMATION_LINEAR) || defined(DEFORMATION_SMOOTH))
+// The rest's two lines at one unwarped disk point (spec eq. (F14)): ½ (1 − c)(g₊ D₊ + g₋ D₋). The
+// rotations keep |p|, so Ashikhmin–Shirley's log1pRatio(|p|², z²) is shared (one log, two exp).
+float D_Lines(vec2 p, float z2, SurfaceParams s)
+{
+    vec2 a = unrotate2(p, s.lineAnisotropy.xy);
+    vec2 b = unrotate2(p, s.lineAnisotropy.zw);
+#if defined(DISTRIBUTION_ASHIKHMIN_SHIRLEY)
+    if (!(z2 > 0.0)) return 0.0;
+    float l = 0.5 * log1pRatio(dot(p, p), z2);
+    vec2 ea = s.lineAlpha.xy, eb = s.lineAlpha.zw;
+    return INV_TWO_PI * (s.lineScale.x * sqrt((ea.x + 1.0) * (ea.y + 1.0)) * exp(dot(ea, a * a) * l)
+                         + s.lineScale.y * sqrt((eb.x + 1.0) * (eb.y + 1.0)) * exp(dot(eb, b * b) * l));
+#else
+    return s.lineScale.x * D_Distribution(a, z2, s.lineAlpha.xy) + s.lineScale.y * D_Distribution(b, z2, s.lineAlpha.zw);
+#endif
+}
+#endif
+
 // D'(h) of the compiled technique: D(R(−θ) U(p')) (× the energy factor); spec eq. (29)–(31).
-// The far field adds its flat core: c D'_core + (1 − c) g D'_rest, spec eq. (F13).
+// The far field is its flat core and the rest's two lines, both shifted by the one μ:
+// c D'_core + (1 − c) ½ (g₊ D'₊ + g₋ D'₋), spec eq. (F13), (F14).
 float D_Deformed(vec3 h, SurfaceParams s)
 {
     if (!(h.z > 0.0)) return 0.0;
@@ -96,9 +121,10 @@ float D_Deformed(vec3 h, SurfaceParams s)
     return D_NormalMapped(h, s);
 #elif defined(MATERIAL_SCRATCHED_ANISOTROPY) && (defined(DEFORMATION_LINEAR) || defined(DEFORMATION_SMOOTH))
     vec3 pz = unwarp(h, s.delta);
-    float d = D_Distribution(unrotate2(pz.xy, s.anisotropy), pz.z, s.alpha);
 #if defined(USE_SCRATCH_FARFIELD)
-    d *= s.farFieldScale;   // spec eq. (F8)
+    float d = D_Lines(pz.xy, pz.z, s);
+#else
+    float d = D_Distribution(unrotate2(pz.xy, s.anisotropy), pz.z, s.alpha);
 #endif
 #if defined(ENERGY_CONSERVING)
     // Only where D > 0: the factor grows like 1/h.z at the rim and would turn 0 into NaN.

@@ -82,6 +82,9 @@ MaterialInputs composeMaterial(vec4 baseColor, float metallic, float roughness, 
     m.surface.coreShare = 0.0;       // ... and adds the footprint's flat core
     m.surface.coreAlpha = m.surface.alpha;
     m.surface.coreAnisotropy = m.surface.anisotropy;
+    m.surface.lineAlpha = m.surface.alpha.xyxy;             // both lines the one lobe: ½ D + ½ D = D
+    m.surface.lineAnisotropy = m.surface.anisotropy.xyxy;
+    m.surface.lineScale = vec2(0.5);
 #endif
 #if defined(TECHNIQUE_NORMAL_MAP)
     m.surface.tilt = tiltedFrame(m.surface.delta);
