@@ -119,3 +119,23 @@ def test_far_field_taps_bring_the_studio_case_closer_to_its_footprint_average():
         assert _judge(case, image).passed, f"{taps} × {taps} taps"
         errors[taps] = float(np.abs(image - reference).sum() / np.abs(reference).sum())
     assert errors[2] <= 0.95 * errors[1], errors
+
+
+def test_far_field_box_means_of_the_punctual_case_stay_within_their_measured_reach():
+    """Until the punctual case passes, hold what the far field reaches there, so that a change to the
+    model cannot lose it unnoticed: with the rest as two lines (spec eq. (F14), LINE_SHARE 0.3) the
+    box means are within −4 % … +43 % of the footprint average (6 of 16 outside the case's 11 %, all in
+    the left column, where the light is seen in the lobe's tail); with one widened rest lobe they
+    were −8 % … +82 %. Bounds: |error| ≤ 0.5 (0.43 measured, room for another GL's rounding; one rest
+    lobe fails it) and at most 6 boxes outside the case's budget."""
+    case = next(c for c in CASES if c.id == "minification-16to1-punctual")
+    reference = load_reference(case).radiance
+    image = _render(case, "farfield")
+    errors = []
+    for region in case.tolerance["regions"]:
+        x0, y0, x1, y1 = region["box"]
+        errors.append(image[y0:y1, x0:x1].mean() / reference[y0:y1, x0:x1].mean() - 1.0)
+    errors = np.array(errors)
+    outside = int(np.sum(np.abs(errors) > case.tolerance["regions"][0]["mean"]["rel"]))
+    assert np.max(np.abs(errors)) <= 0.5, np.round(errors, 3)
+    assert outside <= 6, np.round(errors, 3)
