@@ -21,6 +21,7 @@ from burnish.conformance.farfield import (FLAT_DELTA, LINE_SHARE, covariance, d_
                                           mixture_moments, moment_mip_chain, symmetric_eigen2,
                                           transform_mixture_moments, transform_moments)
 from burnish.conformance.model._common import rotate2
+from burnish.conformance.model.lookup import bilinear
 from burnish.conformance.model.distributions import d_ashikhmin_shirley, d_ggx, d_ward
 from burnish.conformance.model.texels import rotate_delta, scratch_delta
 from burnish.png import read_png
@@ -375,16 +376,13 @@ def test_line_split_averages_to_sigma_and_keeps_each_line_psd():
     np.testing.assert_allclose(minus, (0.04, 0.04, -0.02), atol=1e-17)
 
 
-def _footprint_points(delta, x0, y0, width, per_texel):
-    """Δ of a base-level bilinear field at per_texel² points of each texel of a width² footprint."""
-    h, w = delta.shape[:2]
-    s = (np.arange(width * per_texel) + 0.5) / per_texel - 0.5
-    x, y = np.meshgrid(s + x0, s + y0)
-    i, j = np.floor(x).astype(int), np.floor(y).astype(int)
-    fx, fy = (x - i)[..., None], (y - j)[..., None]
-    texel = lambda jj, ii: delta[jj % h, ii % w]  # noqa: E731 - wrapped lookup
-    return (texel(j, i) * (1 - fx) * (1 - fy) + texel(j, i + 1) * fx * (1 - fy) + texel(j + 1, i) * (1 - fx) * fy
-            + texel(j + 1, i + 1) * fx * fy).reshape(-1, 2)
+def _footprint_points(image, bits, x0, y0, width, per_texel):
+    """Δ at per_texel² points of each texel of a width² footprint from texel (x0, y0): the stored
+    values filtered bilinearly at the base level, then eq. (18)–(22), as the reference renders them."""
+    h, w = image.shape[:2]
+    s = (np.arange(width * per_texel) + 0.5) / per_texel
+    x, y = np.meshgrid((x0 + s) / w, (y0 + s) / h)
+    return scratch_delta(bilinear(image, np.stack((x, y), -1)), bits=bits).reshape(-1, 2)
 
 
 @pytest.mark.parametrize("texture, ratio", [("scratch-directional", 0.95), ("scratch-random", 1.0),
@@ -394,11 +392,12 @@ def test_two_lines_come_closer_than_one_lobe_over_real_footprints(texture, ratio
     ladder's lobe (AS e = (1000, 200), smooth warp): the far field with the rest as two lines (eq.
     (F14), β = LINE_SHARE) against the exact expectation (the mean of D' over the points), relative
     L1 over the disk, against the same far field with one widened rest lobe (β = 0). Measured mean
-    0.174 → 0.155 on the directional map (pits within 30° ± 15°, the ladder's: 0.89 ×), 0.233 →
-    0.221 random (0.95 ×), 0.189 → 0.182 mixed (0.96 ×). Bounds: 0.95 × on the directional map,
+    0.187 → 0.164 on the directional map (pits within 30° ± 15°, the ladder's: 0.88 ×), 0.245 →
+    0.233 random (0.95 ×), 0.202 → 0.194 mixed (0.96 ×). Bounds: 0.95 × on the directional map,
     where the fan of lines is the point; no worse on the others."""
-    image = read_png(TEXTURES / f"{texture}.png")
-    delta = scratch_delta(image[..., :3].astype(np.float64), bits=16 if image.dtype == np.uint16 else 8)
+    stored = read_png(TEXTURES / f"{texture}.png")
+    bits = 16 if stored.dtype == np.uint16 else 8
+    image = stored[..., :3].astype(np.float64)
     params = np.array((1000.0, 200.0))
     d = lambda q: d_ashikhmin_shirley(q, params[0], params[1])  # noqa: E731 - the bound lobe
     g = np.linspace(-0.9, 0.9, 41)
@@ -408,8 +407,8 @@ def test_two_lines_come_closer_than_one_lobe_over_real_footprints(texture, ratio
     rng = np.random.default_rng(3)
     errors = {0.0: [], LINE_SHARE: []}
     for _ in range(6):
-        x0, y0 = rng.integers(0, delta.shape[0], 2)
-        points = _footprint_points(delta, x0, y0, 24, 2)
+        x0, y0 = rng.integers(0, image.shape[0], 2)
+        points = _footprint_points(image, bits, x0, y0, 24, 2)
         exact = d_deformed(h[:, None, :], points[None], d, "smooth").mean(1)
         core, mu, sigma = footprint_statistics(mixture_moments(points).mean(0), np.zeros(2), 1.0)
         for beta in errors:
