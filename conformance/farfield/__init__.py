@@ -12,7 +12,8 @@ so the footprint is split first (:func:`.moments.mixture_moments`, spec eq. (F11
 core (|Δ| ≤ FLAT_DELTA) keeps the material's own lobe, only the rest is widened
 (:func:`.lobe.d_far_field_mixture`). A scratch's Δ lies along its normal, so the rest is a fan of
 lines, not an ellipse: its covariance is split into two lines of the same mean (:func:`.lobe.line_split`,
-eq. (F14)), each widened on its own.
+eq. (F14)), each widened on its own; the normative smooth unwarp loses a lobe's mass with |Δ|, so the
+rest is scaled by what its Δ would lose (:func:`.lobe.warp_mass_ratio`, eq. (F15)).
 
 This package lives apart from ``conformance/model`` on purpose: the stored references carry a
 hash of that folder, and nothing here changes the normative pixel. The viewer's GLSL twin is
@@ -20,10 +21,12 @@ hash of that folder, and nothing here changes the normative pixel. The viewer's 
 """
 
 from .lobe import (LINE_SHARE, LOBE_PRECISION_SCALE, d_far_field, d_far_field_mixture, far_field_lobe,
-                   far_field_scale, line_split, lobe_precision, symmetric_eigen2)
+                   far_field_scale, line_split, lobe_precision, symmetric_eigen2,
+                   warp_mass_ratio)
 from .moments import (FLAT_DELTA, covariance, delta_moments, footprint_statistics, mixture_moments, moment_mip_chain,
                       transform_mixture_moments, transform_moments)
 
 __all__ = ["FLAT_DELTA", "LINE_SHARE", "LOBE_PRECISION_SCALE", "covariance", "d_far_field", "d_far_field_mixture",
            "delta_moments", "far_field_lobe", "far_field_scale", "footprint_statistics", "line_split", "lobe_precision",
-           "mixture_moments", "moment_mip_chain", "symmetric_eigen2", "transform_mixture_moments", "transform_moments"]
+           "mixture_moments", "moment_mip_chain", "symmetric_eigen2", "transform_mixture_moments", "transform_moments",
+           "warp_mass_ratio"]

@@ -199,10 +199,45 @@ def d_far_field(h, mu, sigma, distribution, params, rotation=0.0, mode="linear",
 
 
 
+def _smooth_mass(mean_square):
+    """r(x) = (1 + √(1 − x))/2: the mass of a narrow lobe through the normative smooth unwarp at
+    |Δ|² = x, against its mass at Δ = 0 (spec eq. (F15))."""
+    return 0.5 * (1.0 + np.sqrt(1.0 - np.clip(mean_square, 0.0, 1.0)))
+
+
+@quiet
+def warp_mass_ratio(mu, sigma, mode="linear", energy_conserving=False):
+    """The rest's mass through the warp, E[r(|Δ|²)], over its widened lobes' at μ, r(|μ|²); spec eq. (F15).
+
+    The normative smooth unwarp (spec eq. (28)) does not keep a lobe's mass: a narrow lobe at Δ keeps r(|Δ|²) = (1 + √(1 − |Δ|²))/2 of it (measured by
+    integrating D' over the disk, AS e = 2·10⁴: within 1e-4 up to |Δ| = 0.5, 0.4 % at 0.7, 4 % at
+    0.9; wider lobes lose about as much, 0.28 |Δ|² at e = 20 against 0.25 |Δ|²). The footprint
+    average loses E[r] over the rest; the far field shifts its lobes by μ alone, so they lose only
+    r(|μ|²), and the rest is scaled by E[r]/r(|μ|²), with E[r] ≈ r(E|Δ|²) = r(tr Σ + |μ|²) (r is
+    concave: this over-estimates E[r], by less than its tangent 1 − E|Δ|²/4 would). The linear
+    warp is a shift and keeps the mass; with the energy factor (eq. (31)) every lobe keeps it.
+
+    Parameters
+    ----------
+    mu : (..., 2) float64, sigma : (..., 3) float64: the rest's statistics
+    mode : {"none", "linear", "smooth"}, energy_conserving : as :func:`d_far_field`
+
+    Returns
+    -------
+    (...) float64 in (0.5, 1]; exactly 1 for Σ = 0 and for every mode but smooth without the energy factor
+    """
+    mu, sigma = as_real(mu, sigma)
+    centre = np.sum(mu * mu, axis=-1)
+    if mode != "smooth" or energy_conserving:
+        return np.ones(np.shape(centre))
+    return _smooth_mass(centre + sigma[..., 0] + sigma[..., 1]) / _smooth_mass(centre)
+
+
 @quiet
 def d_far_field_mixture(h, core_share, mu, sigma, distribution, params, rotation=0.0, mode="linear",
                         energy_conserving=False, line_share=LINE_SHARE):
-    """The two-part far field, eq. (F13), (F14): c · D(h) + (1 − c) · ½ (D_far(h; μ, Σ₊) + D_far(h; μ, Σ₋)).
+    """The two-part far field, eq. (F13)–(F15): c · D(h) + (1 − c) · m · ½ (D_far(h; μ, Σ₊) + D_far(h; μ, Σ₋)),
+    m = :func:`warp_mass_ratio`.
 
     The footprint's flat core (share c, |Δ| ≤ FLAT_DELTA) keeps the material's own lobe, undeformed
     (Δ = 0: the warp and the energy factor are the identity); the rest is the widened lobe of
@@ -227,6 +262,7 @@ def d_far_field_mixture(h, core_share, mu, sigma, distribution, params, rotation
     plus, minus = line_split(sigma, line_share)
     rest = 0.5 * (d_far_field(h, mu, plus, distribution, params, rotation, mode, energy_conserving)
                   + d_far_field(h, mu, minus, distribution, params, rotation, mode, energy_conserving))
+    rest = rest * warp_mass_ratio(mu, sigma, mode, energy_conserving)
     if mode == "none":
         return rest
     d = _DISTRIBUTIONS[distribution]

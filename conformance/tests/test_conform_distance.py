@@ -17,13 +17,14 @@ from burnish.conformance.runner.references import is_current, load_reference, re
 
 CASES = load_distance_cases()
 
-#: Measured with the two-part far field (flat core + the rest as two widened lines, spec §4.10 eq.
-#: (F11)–(F14)): boxes outside the budget, of 16, and the range of the box means' relative error
-#: (mipmapped Δ for comparison). The studio case passes (0 of 16, −16 % … +16 % within its Monte
-#: Carlo budget; mip: 16, −99 % … −40 %); the punctual one still fails where the light is seen in
-#: the lobe's tail (the left column, +26 % … +43 %; with one rest lobe, before eq. (F14), −8 % … +82 %).
+#: Measured with the two-part far field (flat core + the rest as two widened lines, scaled by the smooth
+#: unwarp's mass ratio, spec §4.10 eq. (F11)–(F15)): boxes outside the budget, of 16, and the range of
+#: the box means' relative error (mipmapped Δ for comparison). The studio case passes (0 of 16, −20 % …
+#: +13 % within its Monte Carlo budget; mip: 16, −99 % … −40 %); the punctual one still fails where the
+#: light is seen in the lobe's tail (the left column, +23 % … +40 %, and two boxes beside it, +15 % and
+#: +30 %; without eq. (F15) −4 % … +43 %; with one rest lobe, before eq. (F14), −8 % … +82 %).
 FAR_FIELD_NOT_YET = {
-    "minification-16to1-punctual": "far field: 6 of 16 boxes fail, −4 % … +43 % (mip: 15, −98 % … +78 %)",
+    "minification-16to1-punctual": "far field: 6 of 16 boxes fail, −6 % … +40 % (mip: 15, −98 % … +78 %)",
 }
 
 
@@ -110,7 +111,8 @@ def test_far_field_taps_bring_the_studio_case_closer_to_its_footprint_average():
     """The far field's 2 × 2 moment lookups (spec eq. (F10)) give the moments the pixel box's shape:
     against the stored footprint average of the 8 : 1 studio case, per-pixel relative L1 fell from
     0.339 (one lookup) to 0.312 (measured on llvmpipe, viewer at the case's 512 samples). Both pass
-    the case. 0.95 × keeps the order with room for another GL's rounding and the viewer's noise."""
+    the case (0.335 and 0.307 since eq. (F15)). 0.95 × keeps the order with room for another GL's
+    rounding and the viewer's noise."""
     case = next(c for c in CASES if c.id == "minification-8to1-studio-env-only")
     reference = load_reference(case).radiance
     errors = {}
@@ -123,11 +125,12 @@ def test_far_field_taps_bring_the_studio_case_closer_to_its_footprint_average():
 
 def test_far_field_box_means_of_the_punctual_case_stay_within_their_measured_reach():
     """Until the punctual case passes, hold what the far field reaches there, so that a change to the
-    model cannot lose it unnoticed: with the rest as two lines (spec eq. (F14), LINE_SHARE 0.3) the
-    box means are within −4 % … +43 % of the footprint average (6 of 16 outside the case's 11 %, all in
-    the left column, where the light is seen in the lobe's tail); with one widened rest lobe they
-    were −8 % … +82 %. Bounds: |error| ≤ 0.5 (0.43 measured, room for another GL's rounding; one rest
-    lobe fails it) and at most 6 boxes outside the case's budget."""
+    model cannot lose it unnoticed: with the rest as two lines (spec eq. (F14), LINE_SHARE 0.3) scaled
+    by the smooth unwarp's mass ratio (eq. (F15)) the box means are within −6 % … +40 % of the
+    footprint average (6 of 16 outside the case's 11 %: the left column, where the light is seen in the
+    lobe's tail, and two boxes beside its lower half); without eq. (F15) −4 % … +43 %; with one widened rest lobe −8 % … +82 %.
+    Bounds: |error| ≤ 0.45 (0.40 measured, room for another GL's rounding; one rest lobe fails it)
+    and at most 6 boxes outside the case's budget."""
     case = next(c for c in CASES if c.id == "minification-16to1-punctual")
     reference = load_reference(case).radiance
     image = _render(case, "farfield")
@@ -137,5 +140,5 @@ def test_far_field_box_means_of_the_punctual_case_stay_within_their_measured_rea
         errors.append(image[y0:y1, x0:x1].mean() / reference[y0:y1, x0:x1].mean() - 1.0)
     errors = np.array(errors)
     outside = int(np.sum(np.abs(errors) > case.tolerance["regions"][0]["mean"]["rel"]))
-    assert np.max(np.abs(errors)) <= 0.5, np.round(errors, 3)
+    assert np.max(np.abs(errors)) <= 0.45, np.round(errors, 3)
     assert outside <= 6, np.round(errors, 3)

@@ -6,7 +6,8 @@ bound against the exact expectation over Gaussian Δ (itself checked by seeded M
 the two-part far field (flat core + widened rest, eq. (F11)–(F13)) against the exact expectation
 over a footprint whose Δ is half flat, and the rest's two lines (eq. (F14)): their algebra, and
 that they come closer than one widened lobe to the exact expectation over real scratch maps'
-footprints.
+footprints; the smooth unwarp's mass ratio (eq. (F15)): that it is the narrow lobe's mass through
+the unwarp, and that it gives the far field the footprint average's mass.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from pathlib import Path
 from burnish.conformance.farfield import (FLAT_DELTA, LINE_SHARE, covariance, d_far_field, d_far_field_mixture,
                                           delta_moments, far_field_lobe, footprint_statistics, line_split,
                                           mixture_moments, moment_mip_chain, symmetric_eigen2,
-                                          transform_mixture_moments, transform_moments)
+                                          transform_mixture_moments, transform_moments, warp_mass_ratio)
 from burnish.conformance.model._common import rotate2
 from burnish.conformance.model.lookup import bilinear
 from burnish.conformance.model.distributions import d_ashikhmin_shirley, d_ggx, d_ward
@@ -392,9 +393,10 @@ def test_two_lines_come_closer_than_one_lobe_over_real_footprints(texture, ratio
     ladder's lobe (AS e = (1000, 200), smooth warp): the far field with the rest as two lines (eq.
     (F14), β = LINE_SHARE) against the exact expectation (the mean of D' over the points), relative
     L1 over the disk, against the same far field with one widened rest lobe (β = 0). Measured mean
-    0.187 → 0.164 on the directional map (pits within 30° ± 15°, the ladder's: 0.88 ×), 0.245 →
-    0.233 random (0.95 ×), 0.202 → 0.194 mixed (0.96 ×). Bounds: 0.95 × on the directional map,
-    where the fan of lines is the point; no worse on the others."""
+    0.186 → 0.163 on the directional map (pits within 30° ± 15°, the ladder's: 0.88 ×), 0.243 →
+    0.231 random (0.95 ×), 0.201 → 0.194 mixed (0.96 ×) (both with eq. (F15); without it 0.187 →
+    0.164, 0.245 → 0.233, 0.202 → 0.194). Bounds: 0.95 × on the directional map, where the fan of
+    lines is the point; no worse on the others."""
     stored = read_png(TEXTURES / f"{texture}.png")
     bits = 16 if stored.dtype == np.uint16 else 8
     image = stored[..., :3].astype(np.float64)
@@ -416,3 +418,68 @@ def test_two_lines_come_closer_than_one_lobe_over_real_footprints(texture, ratio
             errors[beta].append(np.sum(np.abs(got - exact)) / np.sum(exact))
     one, two = np.mean(errors[0.0]), np.mean(errors[LINE_SHARE])
     assert two <= ratio * one, f"two lines {two:.4f}, one lobe {one:.4f}"
+
+
+def _lobe_mass(delta, d, half=0.08, n=801):
+    """∫ D'(h) dA over the disk for a narrow lobe through the smooth unwarp at ``delta``: a window of
+    ±half around its peak (the lobe is 0.007 wide there), n² midpoints."""
+    coarse = np.linspace(-0.99, 0.99, 397)
+    x, y = np.meshgrid(coarse, coarse)
+    inside = x * x + y * y < 1.0
+    h = np.column_stack((x[inside], y[inside], np.sqrt(1.0 - x[inside] ** 2 - y[inside] ** 2)))
+    centre = h[np.argmax(d_deformed(h, np.broadcast_to(delta, (len(h), 2)), d, "smooth")), :2]
+    g = (np.arange(n) + 0.5) / n * 2.0 - 1.0
+    x, y = np.meshgrid(centre[0] + half * g, centre[1] + half * g)
+    inside = x * x + y * y < 1.0
+    h = np.column_stack((x[inside], y[inside], np.sqrt(1.0 - x[inside] ** 2 - y[inside] ** 2)))
+    return float(d_deformed(h, np.broadcast_to(delta, (len(h), 2)), d, "smooth").sum()) * (2.0 * half / n) ** 2
+
+
+def test_warp_mass_ratio_is_the_mass_that_the_smooth_unwarp_keeps():
+    """Eq. (F15)'s r(|Δ|²) = (1 + √(1 − |Δ|²))/2 against the mass of a narrow lobe (AS e = 2·10⁴)
+    through the normative smooth unwarp at Δ, integrated over the disk: measured within 1e-4 up to
+    |Δ| = 0.5, 0.36 % at 0.7. Bounds 5e-4 and 5e-3. warp_mass_ratio(0, Σ) is r(tr Σ); it is exactly 1
+    for Σ = 0 (the per-texel model), for the linear warp (a shift) and with the energy factor."""
+    d = lambda q: d_ashikhmin_shirley(q, 2e4, 2e4)  # noqa: E731 - the narrow lobe
+    at_zero = _lobe_mass(np.zeros(2), d)
+    for length, bound in ((0.1, 5e-4), (0.3, 5e-4), (0.5, 5e-4), (0.7, 5e-3)):
+        delta = length * np.array([0.6, 0.8])
+        kept = _lobe_mass(delta, d) / at_zero
+        ratio = warp_mass_ratio(np.zeros(2), np.array([length * length, 0.0, 0.0]), "smooth")
+        assert abs(ratio - kept) <= bound * kept, (length, ratio, kept)
+    mu, sigma = np.array([0.3, -0.2]), np.array([0.05, 0.02, 0.01])
+    assert warp_mass_ratio(mu, np.zeros(3), "smooth") == 1.0
+    assert warp_mass_ratio(mu, sigma, "linear") == 1.0
+    assert warp_mass_ratio(mu, sigma, "smooth", energy_conserving=True) == 1.0
+    assert 0.9 < warp_mass_ratio(mu, sigma, "smooth") < 1.0
+
+
+@pytest.mark.parametrize("texture", ["scratch-directional", "scratch-random", "scratch-mixed"])
+def test_warp_mass_ratio_gives_the_far_field_the_footprint_averages_mass(texture):
+    """Six 24 × 24-texel footprints of each sample map (2 × 2 bilinear points a texel), the ladder's
+    lobe (AS e = (1000, 200)) through the smooth unwarp: ∫D dA of the far field against that of the
+    exact expectation (the mean of D' over the points) on one grid. Without eq. (F15) the far field
+    kept 1.8 %, 1.3 %, 0.7 % too much (directional, random, mixed: mean |error|); with it 0.11 %,
+    0.08 %, 0.04 %. Bounds: a quarter of the error without it, and 0.3 %."""
+    stored = read_png(TEXTURES / f"{texture}.png")
+    bits = 16 if stored.dtype == np.uint16 else 8
+    image = stored[..., :3].astype(np.float64)
+    params = np.array((1000.0, 200.0))
+    d = lambda q: d_ashikhmin_shirley(q, params[0], params[1])  # noqa: E731 - the ladder's lobe
+    g = (np.arange(81) + 0.5) / 81 * 2.0 - 1.0
+    p = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
+    p = p[np.sum(p * p, 1) < 1.0]
+    h = np.column_stack((p, np.sqrt(1.0 - np.sum(p * p, 1))))
+    core_lobe = d_deformed(h, np.zeros((len(h), 2)), d, "none")
+    rng = np.random.default_rng(3)
+    without, with_ = [], []
+    for _ in range(6):
+        x0, y0 = rng.integers(0, image.shape[0], 2)
+        points = _footprint_points(image, bits, x0, y0, 24, 2)
+        exact = d_deformed(h[:, None, :], points[None], d, "smooth").mean(1).sum()
+        core, mu, sigma = footprint_statistics(mixture_moments(points).mean(0), np.zeros(2), 1.0)
+        far = d_far_field_mixture(h, core, mu, sigma, "ashikhmin-shirley", params, 0.0, "smooth")
+        rest = far - core * core_lobe
+        with_.append(abs(far.sum() / exact - 1.0))
+        without.append(abs((core * core_lobe + rest / warp_mass_ratio(mu, sigma, "smooth")).sum() / exact - 1.0))
+    assert np.mean(with_) <= 0.25 * np.mean(without) and np.mean(with_) <= 3e-3, (np.mean(with_), np.mean(without))

@@ -1,10 +1,11 @@
 // The far-field model of the scratch map (optional technique, spec §4.10): the footprint's Δ is
 // split into its flat core (share c, |Δ| ≤ 0.01) and the rest (μ, Σ); the core keeps the
 // material's lobe at Δ = 0, the rest is two lines Σ± of the same mean, each folded into a widened
-// lobe: E_Δ[D(T⁻¹(h; Δ))] ≈ c D(h) + (1 − c) ½ Σ± D_{widened±}(T⁻¹(h; μ)). The float64 twin is
-// conformance/farfield (same names: covariance ↔ scratchCovariance, footprint_statistics ↔
-// footprintStatistics, far_field_lobe ↔ farFieldLobe, line_split ↔ lineSplit, d_far_field ↔
-// D_FarField, d_far_field_mixture ↔ D_FarFieldMixture). No uniforms; compiled only with
+// lobe: E_Δ[D(T⁻¹(h; Δ))] ≈ c D(h) + (1 − c) m ½ Σ± D_{widened±}(T⁻¹(h; μ)), m the smooth
+// unwarp's mass ratio. The float64 twin is conformance/farfield (same names: covariance ↔
+// scratchCovariance, footprint_statistics ↔ footprintStatistics, far_field_lobe ↔ farFieldLobe,
+// line_split ↔ lineSplit, warp_mass_ratio ↔ warpMassRatio, d_far_field ↔ D_FarField,
+// d_far_field_mixture ↔ D_FarFieldMixture). No uniforms; compiled only with
 // USE_SCRATCH_FARFIELD, after lobe.glsl (SurfaceParams, D_Deformed, whose far-field form adds the
 // core, D_FarFieldCore).
 
@@ -160,8 +161,23 @@ FootprintStatistics footprintStatistics(vec4 a, vec2 b, vec2 texelDelta, float b
     return f;
 }
 
-// The two-part far field written into s (spec eq. (F13), (F14)): the core keeps the material's
-// lobe, undeformed; the rest is two widened lines at μ, each with ½ (1 − c) of the mass, and the
+// Spec eq. (F15) (the model's warp_mass_ratio): the normative smooth unwarp keeps
+// r(|Δ|²) = (1 + √(1 − |Δ|²))/2 of a narrow lobe's mass at Δ, so the footprint average loses
+// E[r] ≈ r(tr Σ + |μ|²) over the rest, where its widened lobes, shifted by μ alone, lose r(|μ|²):
+// the rest is scaled by their ratio. The linear warp and the energy factor keep every lobe's mass: 1.
+float warpMassRatio(vec2 mu, vec3 sigma)
+{
+#if defined(DEFORMATION_SMOOTH) && !defined(ENERGY_CONSERVING)
+    float centre = dot(mu, mu);
+    float meanSquare = centre + sigma.x + sigma.y;
+    return (1.0 + sqrt(1.0 - clamp(meanSquare, 0.0, 1.0))) / (1.0 + sqrt(1.0 - clamp(centre, 0.0, 1.0)));
+#else
+    return 1.0;
+#endif
+}
+
+// The two-part far field written into s (spec eq. (F13)–(F15)): the core keeps the material's
+// lobe, undeformed; the rest is two widened lines at μ, each with ½ (1 − c) m of the mass, and the
 // whole rest widened as one lobe stays in s.alpha, s.anisotropy for the sampler and GGX's V.
 void farFieldMixture(inout SurfaceParams s, FootprintStatistics f)
 {
@@ -169,7 +185,7 @@ void farFieldMixture(inout SurfaceParams s, FootprintStatistics f)
     s.coreAlpha = s.alpha;
     s.coreAnisotropy = s.anisotropy;
     s.delta = clampDelta(f.mu);
-    float rest = 1.0 - f.coreShare;
+    float rest = (1.0 - f.coreShare) * warpMassRatio(f.mu, f.sigma);   // m = 1 where Σ = 0
     // Σ = 0 leaves the lobe as it is (eq. (F7): φ = 0, P' = P, g = 1; Σ± = 0): skipped where magnified.
     singleLine(s, rest);
     if (f.sigma != vec3(0.0)) {

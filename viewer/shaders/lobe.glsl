@@ -30,7 +30,7 @@ struct SurfaceParams {
     mat3 tilt;           // columns T̃, B̃, ñ of the naive baseline's tilted frame (tiltedFrame)
 #endif
 #if defined(USE_SCRATCH_FARFIELD)
-    // The two-part far field (farfield.glsl, spec eq. (F12)–(F14)); per texel: share 0 and both
+    // The two-part far field (farfield.glsl, spec eq. (F12)–(F15)); per texel: share 0 and both
     // lines the material's own lobe at scale ½. alpha and anisotropy hold the whole rest as one
     // widened lobe (eq. (F9)): the environment sampler's proposal and GGX's V.
     float farFieldScale; // the mass scale g of that one widened lobe, eq. (F8)
@@ -39,7 +39,7 @@ struct SurfaceParams {
     vec2 coreAnisotropy;
     vec4 lineAlpha;      // the rest's two lines, eq. (F14): widths of Σ₊ (xy) and Σ₋ (zw)
     vec4 lineAnisotropy; // and their rotations (cos θ', sin θ')
-    vec2 lineScale;      // ½ (1 − c) × each line's mass scale g
+    vec2 lineScale;      // ½ (1 − c) m × each line's mass scale g (m: eq. (F15))
 #endif
 };
 
@@ -113,7 +113,7 @@ float D_Lines(vec2 p, float z2, SurfaceParams s)
 
 // D'(h) of the compiled technique: D(R(−θ) U(p')) (× the energy factor); spec eq. (29)–(31).
 // The far field is its flat core and the rest's two lines, both shifted by the one μ:
-// c D'_core + (1 − c) ½ (g₊ D'₊ + g₋ D'₋), spec eq. (F13), (F14).
+// c D'_core + (1 − c) m ½ (g₊ D'₊ + g₋ D'₋), spec eq. (F13)–(F15).
 float D_Deformed(vec3 h, SurfaceParams s)
 {
     if (!(h.z > 0.0)) return 0.0;
