@@ -235,7 +235,7 @@ def warp_mass_ratio(mu, sigma, mode="linear", energy_conserving=False):
 
 @quiet
 def d_far_field_mixture(h, core_share, mu, sigma, distribution, params, rotation=0.0, mode="linear",
-                        energy_conserving=False, line_share=LINE_SHARE):
+                        energy_conserving=False, line_share=LINE_SHARE, mass_ratio=True):
     """The two-part far field, eq. (F13)–(F15): c · D(h) + (1 − c) · m · ½ (D_far(h; μ, Σ₊) + D_far(h; μ, Σ₋)),
     m = :func:`warp_mass_ratio`.
 
@@ -251,6 +251,8 @@ def d_far_field_mixture(h, core_share, mu, sigma, distribution, params, rotation
     mu, sigma : the rest's mean and covariance (:func:`.moments.footprint_statistics`)
     distribution, params, rotation, mode, energy_conserving : as :func:`d_far_field`
     line_share : β of :func:`line_split` (0: the rest is one widened lobe, eq. (F9))
+    mass_ratio : scale the rest by :func:`warp_mass_ratio` (eq. (F15)); False only for studies of the
+        model without it
 
     Returns
     -------
@@ -262,7 +264,8 @@ def d_far_field_mixture(h, core_share, mu, sigma, distribution, params, rotation
     plus, minus = line_split(sigma, line_share)
     rest = 0.5 * (d_far_field(h, mu, plus, distribution, params, rotation, mode, energy_conserving)
                   + d_far_field(h, mu, minus, distribution, params, rotation, mode, energy_conserving))
-    rest = rest * warp_mass_ratio(mu, sigma, mode, energy_conserving)
+    if mass_ratio:
+        rest = rest * warp_mass_ratio(mu, sigma, mode, energy_conserving)
     if mode == "none":
         return rest
     d = _DISTRIBUTIONS[distribution]

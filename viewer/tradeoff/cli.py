@@ -21,6 +21,8 @@ examples:
   burnish bench tradeoff --scenes kettle-studio,fig15-studio --rounds 9
   burnish bench tradeoff --threads 2 --no-anchor --no-fig11
   burnish bench tradeoff --minification only --quick --out out/tm   the minification study alone
+
+see also: python -m burnish.viewer.tradeoff.footprint_models (the far field's models on the reference's own rays)
 """
 
 

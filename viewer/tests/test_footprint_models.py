@@ -1,0 +1,83 @@
+"""The footprint-model study (viewer/tradeoff/footprint_models.py; spec §4.10): its records rebuild
+the reference renderer's image, the models it scores are the far field's own functions at the
+footprint's exact statistics, and its command refuses what it cannot study. No GL."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from burnish.viewer.tradeoff import footprint_models as fm
+from burnish.viewer.tradeoff import minification as mn
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return mn.load_scene("punctual")
+
+
+def test_one_ray_a_pixel_the_mean_delta_model_is_the_reference_itself(scene):
+    """With one ray per pixel the footprint is one point: the lobe at its mean Δ is the ray's own
+    D'(h; Δ), so the model image must equal the reference's image, which checks the whole chain
+    (the ray's pixel, h, Δ and the factor F·V·E·NoL). The far field there keeps a point's mass in
+    its core or its rest (c ∈ {0, 1}, Σ = 0) and moves a flat point to Δ = 0, so it differs only
+    where the point is flat."""
+    records = fm.record(scene, mn.level_camera(scene, 3, 8), 8, 1)
+    assert np.bincount(records["pixel"], minlength=64).tolist() == [1] * 64
+    mean = fm.model_image(records, "mean-delta")
+    np.testing.assert_allclose(mean, records["truth"], rtol=1e-12, atol=1e-12 * records["truth"].max())
+    core, _, sigma, _ = fm.footprint_statistics(records)
+    assert set(np.unique(core)) <= {0.0, 1.0} and np.all(sigma == 0.0)
+    far = fm.model_image(records, "far-field", 0.3)
+    scratched = (core == 0.0).reshape(8, 8)
+    np.testing.assert_allclose(far[scratched], records["truth"][scratched], rtol=1e-12)
+
+
+def test_at_eight_to_one_the_far_field_beats_the_mean_delta_on_the_same_rays(scene):
+    """Level 3 (8 texels a pixel) at 12² with 8² rays: every pixel holds its 64 rays, the records
+    rebuild the reference image (record() checks it to 1e-9 of the peak), and the far field with the
+    footprint's exact statistics has well under the mean Δ's error (measured: FLIP 0.107 against
+    0.381, share 0.28; relative L1 0.067 against 0.590, 0.11). Bounds: FLIP share below 0.6, the far
+    field's L1 below a third of the mean Δ's; and eq. (F15) darkens the image."""
+    from burnish.conformance.farfield import LINE_SHARE
+
+    records = fm.record(scene, mn.level_camera(scene, 3, 12), 12, 8)
+    assert np.all(np.bincount(records["pixel"], minlength=144) == 64)
+    truth = records["truth"]
+    mean = mn.image_errors(truth, fm.model_image(records, "mean-delta"))
+    far = mn.image_errors(truth, fm.model_image(records, "far-field", LINE_SHARE))
+    assert far["flip"] < 0.6 * mean["flip"] and far["rel_l1"] < mean["rel_l1"] / 3.0, (far, mean)
+    without = fm.model_image(records, "far-field", LINE_SHARE, mass_ratio=False)
+    assert np.mean(without) > np.mean(fm.model_image(records, "far-field", LINE_SHARE))   # eq. (F15) only removes mass
+
+
+def test_records_refuse_a_material_that_is_not_a_pure_specular_metal(scene):
+    """A dielectric's diffuse term does not scale with D': the study refuses it rather than score
+    models against a wrong factor."""
+    changed = dataclasses.replace(scene, materials=[dataclasses.replace(scene.materials[0], metallic=0.5)])
+    with pytest.raises(ValueError, match="metal"):
+        fm.record(changed, mn.level_camera(changed, 3, 4), 4, 1)
+
+
+def test_command_writes_its_report_and_refuses_bad_arguments(tmp_path, capsys):
+    """The command at a tiny size (level 3, 6², 2² rays) prints its table and writes the JSON with
+    every model's errors and shares; a second run reads the cached records. Bad β, levels and
+    sizes are refused with exit status 2."""
+    argv = ["--levels", "3", "--size", "6", "--rays", "2", "--line-share", "0,0.3", "--out", str(tmp_path)]
+    assert fm.main(argv) == 0
+    report = json.loads((tmp_path / "footprint-models.json").read_text())
+    row = report["levels"][0]
+    assert row["texels_per_pixel"] == 8 and set(row["errors"]) == {"mean Δ", "far field β 0", "far field β 0.3"}
+    assert row["shares"]["mean Δ"] == {"flip": 1.0, "rel_l1": 1.0}
+    assert all(np.isfinite(e["flip"]) and np.isfinite(e["rel_l1"]) for e in row["errors"].values())
+    assert len(list(tmp_path.glob("records-level3-*.npz"))) == 1
+    capsys.readouterr()
+    assert fm.main(argv) == 0
+    assert "recording" not in capsys.readouterr().err
+    for bad in (["--line-share", "2"], ["--levels", "9"], ["--size", "2"], ["--levels", "none"]):
+        with pytest.raises(SystemExit) as exit_:
+            fm.main(bad + ["--out", str(tmp_path)])
+        assert exit_.value.code == 2
