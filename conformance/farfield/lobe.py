@@ -211,7 +211,7 @@ def warp_mass_ratio(mu, sigma, mode="linear", energy_conserving=False):
 
     The normative smooth unwarp (spec eq. (28)) does not keep a lobe's mass: a narrow lobe at Δ keeps r(|Δ|²) = (1 + √(1 − |Δ|²))/2 of it (measured by
     integrating D' over the disk, AS e = 2·10⁴: within 1e-4 up to |Δ| = 0.5, 0.4 % at 0.7, 4 % at
-    0.9; wider lobes lose about as much, 0.28 |Δ|² at e = 20 against 0.25 |Δ|²). The footprint
+    0.9, where the lobe keeps more than r; wider lobes lose about as much, 0.28 |Δ|² at e = 20 against 0.25 |Δ|²). The footprint
     average loses E[r] over the rest; the far field shifts its lobes by μ alone, so they lose only
     r(|μ|²), and the rest is scaled by E[r]/r(|μ|²), with E[r] ≈ r(E|Δ|²) = r(tr Σ + |μ|²) (r is
     concave: this over-estimates E[r], by less than its tangent 1 − E|Δ|²/4 would). The linear
