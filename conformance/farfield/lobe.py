@@ -209,13 +209,14 @@ def _smooth_mass(mean_square):
 def warp_mass_ratio(mu, sigma, mode="linear", energy_conserving=False):
     """The rest's mass through the warp, E[r(|Δ|²)], over its widened lobes' at μ, r(|μ|²); spec eq. (F15).
 
-    The normative smooth unwarp (spec eq. (28)) does not keep a lobe's mass: a narrow lobe at Δ keeps r(|Δ|²) = (1 + √(1 − |Δ|²))/2 of it (measured by
-    integrating D' over the disk, AS e = 2·10⁴: within 1e-4 up to |Δ| = 0.5, 0.4 % at 0.7, 4 % at
-    0.9, where the lobe keeps more than r; wider lobes lose about as much, 0.28 |Δ|² at e = 20 against 0.25 |Δ|²). The footprint
-    average loses E[r] over the rest; the far field shifts its lobes by μ alone, so they lose only
-    r(|μ|²), and the rest is scaled by E[r]/r(|μ|²), with E[r] ≈ r(E|Δ|²) = r(tr Σ + |μ|²) (r is
-    concave: this over-estimates E[r], by less than its tangent 1 − E|Δ|²/4 would). The linear
-    warp is a shift and keeps the mass; with the energy factor (eq. (31)) every lobe keeps it.
+    The normative smooth unwarp (spec eq. (28)) does not keep a lobe's mass: a narrow lobe at Δ keeps
+    r(|Δ|²) = (1 + √(1 − |Δ|²))/2 of it (measured by integrating D' over the disk, AS e = 2·10⁴:
+    within 1e-4 up to |Δ| = 0.5, 0.4 % at 0.7, 4 % at 0.9, where the lobe keeps more than r; wider
+    lobes lose about as much, 0.28 |Δ|² at e = 20 against 0.25 |Δ|²). The footprint average loses
+    E[r] over the rest; the far field shifts its lobes by μ alone, so they lose only r(|μ|²), and
+    the rest is scaled by E[r]/r(|μ|²), with E[r] ≈ r(E|Δ|²) = r(tr Σ + |μ|²) (r is concave: this
+    over-estimates E[r], by less than its tangent 1 − E|Δ|²/4 would). The linear warp is a shift
+    and keeps the mass; with the energy factor (eq. (31)) every lobe keeps it.
 
     Parameters
     ----------
@@ -236,7 +237,7 @@ def warp_mass_ratio(mu, sigma, mode="linear", energy_conserving=False):
 @quiet
 def d_far_field_mixture(h, core_share, mu, sigma, distribution, params, rotation=0.0, mode="linear",
                         energy_conserving=False, line_share=LINE_SHARE, mass_ratio=True):
-    """The two-part far field, eq. (F13)–(F15): c · D(h) + (1 − c) · m · ½ (D_far(h; μ, Σ₊) + D_far(h; μ, Σ₋)),
+    """The two-part far field, eq. (F13)–(F15): c D(h) + (1 − c) m ½ (D_far(h; μ, Σ₊) + D_far(h; μ, Σ₋)),
     m = :func:`warp_mass_ratio`.
 
     The footprint's flat core (share c, |Δ| ≤ FLAT_DELTA) keeps the material's own lobe, undeformed
