@@ -29,5 +29,8 @@ in ``OUT/references`` (keyed by the reference code's hash and the scene).
 Modules: :mod:`.scenes` (the fixed scenes and the settings swept), :mod:`.measure` (references,
 errors, interleaved timing, the Pareto front), :mod:`.report` (plots and HTML), :mod:`.fig11`
 (the paper's Fig. 11), :mod:`.pyrender_anchor` (the outside anchor), :mod:`.env_cases` (``burnish
-bench envcases``: the default setting on every environment case) and :mod:`.cli` (the commands).
+bench envcases``: the default setting on every environment case), :mod:`.minification` (scratches
+at 1 … 32 texels per pixel, ``--minification``), :mod:`.footprint_models` (``python -m
+burnish.viewer.tradeoff.footprint_models``: the far field's models on the reference renderer's own
+rays) and :mod:`.cli` (the commands).
 """
