@@ -470,7 +470,6 @@ def test_warp_mass_ratio_gives_the_far_field_the_footprint_averages_mass(texture
     p = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
     p = p[np.sum(p * p, 1) < 1.0]
     h = np.column_stack((p, np.sqrt(1.0 - np.sum(p * p, 1))))
-    core_lobe = d_deformed(h, np.zeros((len(h), 2)), d, "none")
     rng = np.random.default_rng(3)
     without, with_ = [], []
     for _ in range(6):
@@ -478,8 +477,8 @@ def test_warp_mass_ratio_gives_the_far_field_the_footprint_averages_mass(texture
         points = _footprint_points(image, bits, x0, y0, 24, 2)
         exact = d_deformed(h[:, None, :], points[None], d, "smooth").mean(1).sum()
         core, mu, sigma = footprint_statistics(mixture_moments(points).mean(0), np.zeros(2), 1.0)
-        far = d_far_field_mixture(h, core, mu, sigma, "ashikhmin-shirley", params, 0.0, "smooth")
-        rest = far - core * core_lobe
-        with_.append(abs(far.sum() / exact - 1.0))
-        without.append(abs((core * core_lobe + rest / warp_mass_ratio(mu, sigma, "smooth")).sum() / exact - 1.0))
+        for mass_ratio, errors in ((True, with_), (False, without)):
+            far = d_far_field_mixture(h, core, mu, sigma, "ashikhmin-shirley", params, 0.0, "smooth",
+                                      mass_ratio=mass_ratio)
+            errors.append(abs(far.sum() / exact - 1.0))
     assert np.mean(with_) <= 0.25 * np.mean(without) and np.mean(with_) <= 3e-3, (np.mean(with_), np.mean(without))

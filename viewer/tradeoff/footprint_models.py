@@ -206,7 +206,7 @@ def _cached_record(out: Path, label: str, scene, camera, size: int, rays: int) -
     return records
 
 
-def _models(line_shares, mass_ratio):
+def _models(line_shares):
     return [("mean Δ", "mean-delta", 0.0)] + [(f"far field β {b:g}", "far-field", b) for b in line_shares]
 
 
@@ -222,7 +222,7 @@ def study_levels(levels, size: int, rays: int | None, line_shares, mass_ratio: b
         records = _cached_record(out, f"level{level}", scene, camera, size, n)
         statistics = footprint_statistics(records)
         errors = {}
-        for label, model, beta in _models(line_shares, mass_ratio):
+        for label, model, beta in _models(line_shares):
             image = model_image(records, model, beta, mass_ratio, statistics)
             errors[label] = M.image_errors(records["truth"], image)
         base = errors["mean Δ"]
@@ -248,7 +248,7 @@ def study_distance(line_shares, mass_ratio: bool, out: Path) -> dict:
     statistics = footprint_statistics(records)
     truth = records["truth"]
     result = {"case": case.id, "models": {}}
-    for label, model, beta in _models(line_shares, mass_ratio)[1:]:
+    for label, model, beta in _models(line_shares)[1:]:
         image = model_image(records, model, beta, mass_ratio, statistics)
         boxes = []
         for region in case.tolerance["regions"]:
