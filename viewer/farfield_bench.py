@@ -227,7 +227,8 @@ def main(argv=None) -> int:
     parser.add_argument("--orbit", type=float, nargs=3, default=None, metavar=("YAW", "PITCH", "DIST"),
                         help="camera orbiting the scene's centre (degrees, degrees, metres)")
     parser.add_argument("--taps", type=int, default=DEFAULT_FARFIELD_TAPS, metavar="N",
-                        help=f"the far field's N × N moment lookups (default {DEFAULT_FARFIELD_TAPS}; 2 is the accuracy knob)")
+                        help=f"the far field's N × N moment lookups (default {DEFAULT_FARFIELD_TAPS}, the viewer's default "
+                             "under punctual lights alone, which this bench renders; 2, its default under an environment)")
     parser.add_argument("--parts", action="store_true",
                         help="also time the far field with one part taken out at a time (timings only)")
     parser.add_argument("--branch-probe", action="store_true",

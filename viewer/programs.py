@@ -60,11 +60,15 @@ IBL_SAMPLINGS = ("filtered", "unfiltered", "mis")
 #: asset's sampler) or "base" (Δ from the base level only: aliasing at one sample per pixel).
 SCRATCH_FILTERS = ("farfield", "mip", "base")
 #: Far-field moment lookups per footprint side (spec eq. (F10)): N × N trilinear taps over the
-#: footprint. 1 (the default) gives the moments the pixel box's variance; 2 also its shape
-#: (relative L1 against the footprint average under the studio at 8 : 1 on the minification ladder:
-#: 0.358 with one tap, 0.322 with 2 × 2) at four times the moment lookups (on llvmpipe the 8 : 1
-#: frame then costs +149 % over mipmapped Δ instead of +54 %): the accuracy knob.
+#: footprint. 1 gives the moments the pixel box's variance; 2 also its shape. The default depends
+#: on what lights the frame (default_farfield_taps), because the lookups' share of the frame does:
+#: under punctual lights alone one lookup meets the far field's accuracy bars on the minification
+#: ladder (FLIP share of mipmapped Δ's 0.327, 0.286, 0.312 at 8, 16, 32 : 1) and 2 × 2 costs +63 %
+#: of its frame (llvmpipe, ladder 8 : 1 at 512²: 37.1 → 60.4 ms); under an environment one lookup
+#: misses the relative-L1 bar at 8 : 1 (0.365 against ⅓, 2 × 2: 0.327) and 2 × 2 costs +6.5 % of
+#: the frame at 16 samples, +1 % at 64, +1.5 % at 256 (256²: 111 → 118, 391 → 394, 1401 → 1422 ms).
 DEFAULT_FARFIELD_TAPS = 1
+ENVIRONMENT_FARFIELD_TAPS = 2
 MAX_FARFIELD_TAPS = 4
 DISTRIBUTION_DEFINES = {"ashikhmin-shirley": "DISTRIBUTION_ASHIKHMIN_SHIRLEY",
                         "ward": "DISTRIBUTION_WARD", "ggx": "DISTRIBUTION_GGX"}
@@ -93,7 +97,8 @@ class ShadingOptions:
         trilinear sampler, under the ``mdf`` technique with a linear or smooth deformation (other
         maps: "mip").
     farfield_taps : N, the far field's N × N moment lookups per footprint (spec eq. (F10)),
-        1…MAX_FARFIELD_TAPS; N > 1 compiles FARFIELD_TAPS=N into far-field programs.
+        1…MAX_FARFIELD_TAPS (see :func:`default_farfield_taps`); N > 1 compiles FARFIELD_TAPS=N
+        into far-field programs.
     """
 
     technique: str = "mdf"
@@ -120,6 +125,13 @@ class ShadingOptions:
         if not (isinstance(self.farfield_taps, int) and 1 <= self.farfield_taps <= MAX_FARFIELD_TAPS):
             raise ValueError(f"farfield_taps must be an integer 1…{MAX_FARFIELD_TAPS}, got {self.farfield_taps!r}")
 
+
+
+def default_farfield_taps(use_ibl: bool) -> int:
+    """The far field's lookups per footprint side when none is asked for: ENVIRONMENT_FARFIELD_TAPS
+    (2 × 2) where an environment lights the frame, DEFAULT_FARFIELD_TAPS (1) under punctual lights
+    alone: the cheapest setting that meets the far field's accuracy bars in each (measured above)."""
+    return ENVIRONMENT_FARFIELD_TAPS if use_ibl else DEFAULT_FARFIELD_TAPS
 
 #: The scratch sampler filters under which the far field replaces the scratch texture: its
 #: textures are read trilinearly, which is the per-texel lookup only for these (GL enums).

@@ -12,7 +12,7 @@ from burnish.errors import UsageError
 
 TECHNIQUES = ("mdf", "normal-map", "none")
 SCRATCH_FILTERS = ("farfield", "mip", "base")   # viewer.programs.SCRATCH_FILTERS (checked by its test)
-DEFAULT_FARFIELD_TAPS, MAX_FARFIELD_TAPS = 1, 4  # viewer.programs' (checked by the same test)
+DEFAULT_FARFIELD_TAPS, ENVIRONMENT_FARFIELD_TAPS, MAX_FARFIELD_TAPS = 1, 2, 4  # viewer.programs' (same test)
 DEFORMATIONS = ("none", "linear", "smooth")
 TONEMAPS = ("clamp", "pbr-neutral")
 from burnish.scene.loading import SUFFIXES as ASSET_SUFFIXES  # glTF and USD
@@ -33,7 +33,8 @@ examples:
       the scratches' dulling: spec §4.10)
   burnish render samples/minification-ladder.gltf -o far.png --camera 5 --size 256 256 --farfield-taps 2
       the scratched plate at 8 texels per pixel with the far field's 2 x 2 moment lookups (the
-      accuracy setting; the default, 1, costs a quarter of the lookups: spec §4.10)
+      default only under an environment; under its light alone the default, 1, reads a quarter
+      of the lookups: spec §4.10)
   burnish render samples/usd/fig12-scratched-plate-point-light.usdc -o usd.png
       a USD stage (converted with `burnish convert`), through the same scene model
   burnish render samples/khr-anisotropy-scratches.glb -o case.exr --size 160 80 --supersample 2 \
@@ -97,10 +98,12 @@ def register(subparsers) -> None:
                              "statistics of Δ widen the lobe, spec §4.10), mip (Δ from the mipmapped scratch "
                              "texture) or base (base level only: aliasing); with --conformance-sampling the "
                              "default is base (spec §6.5), an explicit farfield keeps the far field")
-    parser.add_argument("--farfield-taps", type=int, default=DEFAULT_FARFIELD_TAPS, metavar="N",
+    parser.add_argument("--farfield-taps", type=int, default=None, metavar="N",
                         help=f"the far field's N × N moment lookups per pixel footprint (spec eq. (F10)), "
-                             f"1 to {MAX_FARFIELD_TAPS}; default {DEFAULT_FARFIELD_TAPS} (the footprint's variance); 2 "
-                             "also gives its box shape, closer to the footprint average at four times the lookups")
+                             f"1 to {MAX_FARFIELD_TAPS}; 1 gives the footprint's variance, 2 also its box shape, "
+                             f"closer to the footprint average at four times the lookups. Default: "
+                             f"{ENVIRONMENT_FARFIELD_TAPS} where an environment lights the scene (there the lookups "
+                             f"are a few %% of the frame), {DEFAULT_FARFIELD_TAPS} under punctual lights alone")
     parser.set_defaults(func=run)
 
 
@@ -114,7 +117,7 @@ def _check(args) -> None:
         raise UsageError(f"--size {width} {height} (x{k} supersampling) must be 1 to {MAX_SIZE} pixels per side")
     if not 1 <= args.samples <= MAX_SAMPLES:
         raise UsageError(f"--samples must be from 1 to {MAX_SAMPLES}, got {args.samples}")
-    if not 1 <= args.farfield_taps <= MAX_FARFIELD_TAPS:
+    if args.farfield_taps is not None and not 1 <= args.farfield_taps <= MAX_FARFIELD_TAPS:
         raise UsageError(f"--farfield-taps must be from 1 to {MAX_FARFIELD_TAPS}, got {args.farfield_taps}")
     for name in ("env_rotation", "env_intensity", "exposure"):
         if not math.isfinite(getattr(args, name)):

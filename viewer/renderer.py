@@ -28,8 +28,8 @@ from .environment import GpuEnvironment
 from .gpu_data import (GL_LINEAR, GL_LINEAR_MIPMAP_LINEAR, GL_MIPMAP_FILTERS, GL_NEAREST, MAX_LIGHTS,
                        VERTEX_ATTRIBUTES, VERTEX_FORMAT, light_uniforms, mat4_bytes, mirror_axes, texture_payload,
                        uv_transform, vertex_data)
-from .programs import (DEFAULT_FARFIELD_TAPS, MAX_FARFIELD_TAPS, SCRATCH_FILTERS, TECHNIQUES, ProgramCache,
-                       ShadingOptions, gouraud_defines, material_defines)
+from .programs import (MAX_FARFIELD_TAPS, SCRATCH_FILTERS, TECHNIQUES, ProgramCache, ShadingOptions,
+                       default_farfield_taps, gouraud_defines, material_defines)
 
 #: Largest supersampling factor: 8× of a 2048² image is already 16384², llvmpipe's limit.
 MAX_SUPERSAMPLE = 8
@@ -83,8 +83,9 @@ class RenderSettings:
         base level everywhere, what the stored references sample). An explicit "farfield" with
         ``conformance_sampling`` reads the scratch texture from its base level and the far
         field's own moment textures through their mip chains (cases that judge the far field).
-    farfield_taps : the far field's N × N moment lookups per footprint (spec eq. (F10)); 1 by
-        default (programs.DEFAULT_FARFIELD_TAPS), 2 the accuracy knob (the footprint's box shape).
+    farfield_taps : the far field's N × N moment lookups per footprint (spec eq. (F10)); None
+        (default) = 2 where the environment lights the frame, 1 under punctual lights alone
+        (programs.default_farfield_taps: the lookups' share of the frame differs by that much).
     """
 
     width: int = 512
@@ -104,7 +105,7 @@ class RenderSettings:
     energy_conserving: bool | None = None
     shading: str = "pixel"
     scratch_filter: str | None = None
-    farfield_taps: int = DEFAULT_FARFIELD_TAPS
+    farfield_taps: int | None = None
 
     def __post_init__(self):
         if self.technique not in TECHNIQUES:
@@ -119,8 +120,10 @@ class RenderSettings:
             raise ValueError(f"shading {self.shading!r} is not one of {SHADINGS}")
         if self.scratch_filter is not None and self.scratch_filter not in SCRATCH_FILTERS:
             raise ValueError(f"scratch_filter {self.scratch_filter!r} is not one of {SCRATCH_FILTERS} (or None)")
-        if not (isinstance(self.farfield_taps, int) and 1 <= self.farfield_taps <= MAX_FARFIELD_TAPS):
-            raise ValueError(f"farfield_taps must be an integer 1…{MAX_FARFIELD_TAPS}, got {self.farfield_taps!r}")
+        if self.farfield_taps is not None and not (isinstance(self.farfield_taps, int)
+                                                   and 1 <= self.farfield_taps <= MAX_FARFIELD_TAPS):
+            raise ValueError(f"farfield_taps must be an integer 1…{MAX_FARFIELD_TAPS} or None, "
+                             f"got {self.farfield_taps!r}")
 
     @property
     def effective_scratch_filter(self) -> str:
@@ -417,7 +420,8 @@ class Renderer:
                               ibl_sampling=settings.ibl_sampling, newton_steps=settings.newton_steps,
                               energy_conserving=settings.energy_conserving,
                               scratch_filter=settings.effective_scratch_filter,
-                              farfield_taps=settings.farfield_taps)
+                              farfield_taps=settings.farfield_taps if settings.farfield_taps is not None
+                              else default_farfield_taps(use_ibl))
 
     def draw(self, view: View, settings: RenderSettings, framebuffer=None, size=None) -> None:
         """Draw into ``framebuffer`` (default: the renderer's own at the supersampled size)."""

@@ -16,8 +16,8 @@ import pytest
 from burnish.conformance.farfield import covariance, d_far_field, far_field_lobe, mixture_moments, moment_mip_chain
 from burnish.conformance.model.lookup import bilinear
 from burnish.conformance.model.texels import clamp_delta, decode_texel, delta_from_normal
-from burnish.scene.model import (CLAMP_TO_EDGE, REPEAT, Instance, Light, Material, Primitive, ScratchedAnisotropy,
-                                 Scene, Texture, TextureRef, TextureTransform)
+from burnish.scene.model import (CLAMP_TO_EDGE, REPEAT, Environment, Instance, Light, Material, Primitive,
+                                 ScratchedAnisotropy, Scene, Texture, TextureRef, TextureTransform)
 from burnish.viewer.camera import View, look_at, perspective
 from burnish.viewer.programs import DISTRIBUTION_DEFINES, SHADER_DIR, ProgramCache
 from burnish.viewer.renderer import Renderer, RenderSettings
@@ -338,24 +338,33 @@ def test_scratch_filter_option_names_and_conformance_default(ctx):
 
 
 def test_farfield_taps_option_compiles_only_where_asked(ctx):
-    """farfield_taps N: the default 1 adds no define (the one-lookup program); N > 1 adds
-    FARFIELD_TAPS=N to far-field programs only; 0, 5 and non-integers are refused. The CLI's and
-    the bench's copies of the default and bound equal programs'."""
+    """farfield_taps N: unset, it is 1 under punctual lights alone (no define: the one-lookup
+    program) and 2 where an environment lights the frame (programs.default_farfield_taps); N > 1
+    adds FARFIELD_TAPS=N to far-field programs only; 0, 5 and non-integers are refused. The CLI's
+    and the bench's copies of the defaults and bound equal programs'."""
+    from dataclasses import replace
+
     from burnish.viewer import farfield_bench, programs, render_cli
 
-    assert (render_cli.DEFAULT_FARFIELD_TAPS, render_cli.MAX_FARFIELD_TAPS) == \
-        (programs.DEFAULT_FARFIELD_TAPS, programs.MAX_FARFIELD_TAPS) == (1, 4)
+    assert (render_cli.DEFAULT_FARFIELD_TAPS, render_cli.ENVIRONMENT_FARFIELD_TAPS, render_cli.MAX_FARFIELD_TAPS) == \
+        (programs.DEFAULT_FARFIELD_TAPS, programs.ENVIRONMENT_FARFIELD_TAPS, programs.MAX_FARFIELD_TAPS) == (1, 2, 4)
     assert farfield_bench.DEFAULT_FARFIELD_TAPS == programs.DEFAULT_FARFIELD_TAPS
-    renderer = Renderer(ctx, scene(1.0, random_scratch_map(size=4)))
-    material = renderer.scene.materials[0]
+    lit = scene(1.0, random_scratch_map(size=4))
+    for environment, default in ((None, None), (Environment(np.ones((8, 16, 3), np.float32)), "FARFIELD_TAPS=2")):
+        renderer = Renderer(ctx, replace(lit, environment=environment))
+        material = renderer.scene.materials[0]
 
-    def defines(**settings):
-        return programs.material_defines(material, renderer.shading_options(RenderSettings(8, 8, **settings)))
+        def defines(**settings):
+            return programs.material_defines(material, renderer.shading_options(RenderSettings(8, 8, **settings)))
 
-    assert not any(d.startswith("FARFIELD_TAPS") for d in defines())
-    assert "FARFIELD_TAPS=2" in defines(farfield_taps=2)
-    assert not any(d.startswith("FARFIELD_TAPS") for d in defines(farfield_taps=2, scratch_filter="mip"))
-    renderer.release()
+        taps = [d for d in defines() if d.startswith("FARFIELD_TAPS")]
+        assert taps == ([default] if default else []), (environment, taps)
+        assert not any(d.startswith("FARFIELD_TAPS") for d in defines(use_environment=False))
+        assert not any(d.startswith("FARFIELD_TAPS") for d in defines(farfield_taps=1))
+        assert "FARFIELD_TAPS=2" in defines(farfield_taps=2)
+        assert "FARFIELD_TAPS=3" in defines(farfield_taps=3)
+        assert not any(d.startswith("FARFIELD_TAPS") for d in defines(farfield_taps=2, scratch_filter="mip"))
+        renderer.release()
     for bad in (0, 5, 2.0):
         with pytest.raises(ValueError, match="farfield_taps"):
             RenderSettings(8, 8, farfield_taps=bad)

@@ -13,7 +13,8 @@ per pixel, under its directional light and, lights off, under the studio map. At
   trilinear-filtered scratch map (``scratch_filter="mip"``); ``farfield``, the far-field lobe
   (issue 15 item 2, ``scratch_filter="farfield"``, when the viewer has the setting), and
   ``farfield2``, the same with 2 × 2 moment lookups per footprint (``farfield_taps=2``, spec eq.
-  (F10)), the accuracy knob; ``base``,
+  (F10)); the viewer's default is ``farfield`` under the punctual light and ``farfield2`` under
+  the studio (programs.default_farfield_taps), both named explicitly here; ``base``,
   the base level only (``scratch_filter="base"`` with ``conformance_sampling``: bilinear, no
   mipmaps; the scene's only texture is the scratch map, so before the far field existed
   ``conformance_sampling`` alone was the same thing).
