@@ -23,6 +23,11 @@ CASES = load_distance_cases()
 #: +13 % within its Monte Carlo budget; mip: 16, −99 % … −40 %); the punctual one still fails where the
 #: light is seen in the lobe's tail (the left column, +23 % … +40 %, and two boxes beside it, +15 % and
 #: +30 %; without eq. (F15) −4 % … +43 %; with one rest lobe, before eq. (F14), −8 % … +82 %).
+#: On the reference's own rays (`python -m burnish.viewer.tradeoff.footprint_models --decompose`) the
+#: failure is the far field's model of Δ's distribution, not its warp: the footprint's own Δ through the
+#: far field's shift and eq. (F15) keep all 16 boxes within −6 % … 0 %, Δ drawn from the far field's
+#: lines through the exact warp fail the same 6; a Gaussian mixture of 24 parts (8 sectors × 3 bands of
+#: Δ, exact moments each) brings the 6 within −2 % … +8 % (spec §4.10).
 FAR_FIELD_NOT_YET = {
     "minification-16to1-punctual": "far field: 6 of 16 boxes fail, −6 % … +40 % (mip: 15, −98 % … +78 %)",
 }

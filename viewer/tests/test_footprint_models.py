@@ -81,3 +81,67 @@ def test_command_writes_its_report_and_refuses_bad_arguments(tmp_path, capsys):
         with pytest.raises(SystemExit) as exit_:
             fm.main(bad + ["--out", str(tmp_path)])
         assert exit_.value.code == 2
+
+
+@pytest.fixture(scope="module")
+def level3_records(scene):
+    """Level 3 (8 texels a pixel) at 12² with 8² rays a pixel."""
+    return fm.record(scene, mn.level_camera(scene, 3, 12), 12, 8)
+
+
+def test_one_rest_part_is_the_far_field_with_one_rest_lobe(level3_records):
+    """partition_image with one sector and one band is eq. (F13) with β = 0 on the same statistics
+    (the core of the flat rays, the rest's exact moments, eq. (F15)): equal to rounding."""
+    one = fm.partition_image(level3_records, 1, 1)
+    far = fm.model_image(level3_records, "far-field", 0.0)
+    np.testing.assert_allclose(one, far, rtol=1e-9, atol=1e-12 * far.max())
+
+
+def test_finer_partitions_of_the_rest_tend_to_the_truth(level3_records):
+    """Splitting the rest into Gaussian parts by Δ's direction and |Δ| keeps every part's exact moments,
+    so finer mixtures come closer to the exact expectation (measured relative L1 at 12², level 3: 1 × 1
+    0.069, 2 × 2 0.030, 8 × 3 0.009). Bounds: each finer one below 0.8 × the coarser one's."""
+    truth = level3_records["truth"]
+    errors = [mn.image_errors(truth, fm.partition_image(level3_records, s, b))["rel_l1"] for s, b in ((1, 1), (2, 2), (8, 3))]
+    assert errors[1] < 0.8 * errors[0] and errors[2] < 0.8 * errors[1], errors
+    with pytest.raises(ValueError, match="sector"):
+        fm.partition_image(level3_records, 0, 1)
+
+
+def test_decomposition_images_are_the_truth_where_a_footprint_is_one_point(scene):
+    """With one ray a pixel a scratched footprint is one point Δ (μ = Δ, Σ = 0): the far field's warp on
+    the footprint's own Δ and the model's draws through the exact warp are then both the ray's own
+    D'(h; Δ), and so is the truth with Δ shuffled within the pixel; flat pixels become the core at Δ = 0
+    in the first two."""
+    records = fm.record(scene, mn.level_camera(scene, 3, 8), 8, 1)
+    core, _, _, _ = fm.footprint_statistics(records)
+    scratched = (core == 0.0).reshape(8, 8)
+    assert scratched.sum() >= 8
+    truth = records["truth"]
+    for image in (fm.shift_image(records), fm.sampled_model_image(records, 0.3), fm.shuffled_image(records)):
+        np.testing.assert_allclose(image[scratched], truth[scratched], rtol=1e-9, atol=1e-12 * truth.max())
+
+
+def test_decomposition_judges_boxes_and_partitions_only_the_failing_ones(level3_records):
+    """decomposition() on a 2 × 2 tiling of the 12² image with a tight budget: every model row judges all
+    four boxes, the partition rows only the ones the far field fails (all four here: −6 %, −6 %, −1 %,
+    −4 %), and the rows that keep the footprint's own Δ (shuffled in its pixel; through the far field's
+    warp: −1.2 % … +0.4 %) are within 3 %."""
+    regions = [{"box": [x, y, x + 6, y + 6], "mean": {"abs": 0.0, "rel": 0.01}} for y in (0, 6) for x in (0, 6)]
+    result = fm.decomposition(level3_records, regions, 0.3, [(2, 2)])["models"]
+    far = result["far field β 0.3"]
+    assert len(result) == 5 and sum(b["outside"] for b in far) >= 2
+    assert max(abs(b["error"]) for b in result["own Δ, shuffled in its pixel"]) < 0.03
+    assert all(b["error"] is not None for b in result["own Δ, far field's warp"])
+    assert max(abs(b["error"]) for b in result["own Δ, far field's warp"]) < 0.03
+    parts = result["4 parts (2 × 2), its failing boxes"]
+    assert [b["error"] is not None for b in parts] == [b["outside"] for b in far]
+
+
+def test_decompose_argument(tmp_path):
+    """--decompose takes SECTORSxBANDS lists or 'none'; bad ones exit with status 2."""
+    assert fm._partitions("2x3, 8X1") == [(2, 3), (8, 1)] and fm._partitions("none") == []
+    for bad in ("2", "0x1", "2x9", "axb"):
+        with pytest.raises(SystemExit) as exit_:
+            fm.main(["--levels", "none", "--decompose", bad, "--out", str(tmp_path)])
+        assert exit_.value.code == 2

@@ -19,6 +19,13 @@ Models:
 - ``far field β``: the two-part far field of eq. (F13)–(F15) with the lines' share β of eq. (F14)
   (β = 0: one widened rest lobe), the mass ratio of eq. (F15) unless ``--no-mass-ratio``.
 
+``--decompose`` splits the far field's error on the punctual distance case, box by box, into its two
+approximations: the footprint's own Δ through the far field's warp (its shift by μ and eq. (F15):
+what is left is the warp's share) and Δ drawn from the far field's model of the footprint through
+the exact warp (the model of Δ's distribution's share); on the boxes the far field fails it also
+scores finer Gaussian mixtures of the same rays (the rest split into sectors of Δ's direction ×
+bands of |Δ|, each part with its own exact moments), which tend to the truth as the parts shrink.
+
 Per level (2^level texels per pixel) it prints mean FLIP and relative L1 of each model against
 the ground truth and their shares of mean Δ's. ``--distance`` judges the punctual case at a
 distance (conformance/cases/distance/minification-16to1-punctual.json: its camera, size and ray
@@ -45,12 +52,15 @@ examples:
   python -m burnish.viewer.tradeoff.footprint_models --line-share 0,0.3,0.6 --no-mass-ratio
   python -m burnish.viewer.tradeoff.footprint_models --levels 3 --size 16 --rays 8 --out out/fm-quick
   python -m burnish.viewer.tradeoff.footprint_models --distance --levels none
+  python -m burnish.viewer.tradeoff.footprint_models --decompose --levels none --line-share 0.3
 """
 
 #: Rays modelled at once (a ray's model evaluation holds a few dozen float64 temporaries).
 CHUNK = 1 << 18
 #: The distance case this study can judge (its reference is a metal under one light).
 DISTANCE_CASE = "minification-16to1-punctual"
+#: The finer Gaussian mixtures --decompose scores by default (sectors × bands of the rest's Δ).
+DEFAULT_PARTITIONS = [(1, 1), (2, 2), (2, 3), (8, 3)]
 
 
 class Records(dict):
@@ -184,6 +194,142 @@ def model_image(records: Records, model: str, line_share: float = 0.0, mass_rati
     return pixel_means(records, records["factor"] * d[:, None])
 
 
+
+def _lobe(records, p) -> np.ndarray:
+    """The material's undeformed D at the anisotropy-frame disk points p, one per ray."""
+    from burnish.conformance.model._common import rotate2
+    from burnish.conformance.model.distributions import d_ashikhmin_shirley, d_ggx, d_ward
+
+    d = {"ashikhmin-shirley": d_ashikhmin_shirley, "ward": d_ward, "ggx": d_ggx}[records["distribution"]]
+    params = records["params"]
+    value = d(rotate2(p, -records["rotation"]), params[:, 0], params[:, 1])
+    return np.where(np.sum(p * p, axis=-1) < 1.0, value, 0.0)
+
+
+def _core_lobe(records) -> np.ndarray:
+    """D′ at Δ = 0 for every ray: the far field's core (eq. (F13))."""
+    from burnish.conformance.farfield import d_far_field_mixture
+
+    n = len(records["h"])
+    return d_far_field_mixture(records["h"], np.ones(n), np.zeros((n, 2)), np.zeros((n, 3)), records["distribution"],
+                               records["params"], records["rotation"], records["deformation"],
+                               records["energy_conserving"])
+
+
+def shift_image(records: Records, statistics=None) -> np.ndarray:
+    """The footprint's own Δ through the far field's warp: a flat ray (|Δ| ≤ FLAT_DELTA) as the core at
+    Δ = 0, every other ray as the lobe at U(h; μ) − (Δ − μ), μ the pixel's rest mean, scaled by the
+    mass ratio m of eq. (F15). The far field replaces these Δ by its Gaussian lines of the same μ and Σ,
+    so this image differs from the far field's by the model of Δ's distribution alone, and from the
+    truth by the far field's shift and (F15) (its eq. (F9) approximation of the warp) and the core's
+    move to Δ = 0."""
+    from burnish.conformance.farfield import FLAT_DELTA, warp_mass_ratio
+    from burnish.conformance.model.warp import unwarp
+
+    core, mu, sigma, _ = statistics if statistics is not None else footprint_statistics(records)
+    pixel, h, delta = records["pixel"], records["h"], records["delta"]
+    flat = np.sum(delta * delta, axis=-1) <= FLAT_DELTA * FLAT_DELTA
+    centre = mu[pixel]
+    q = unwarp(h, centre, records["deformation"]) - (delta - centre)
+    rest = _lobe(records, q) * warp_mass_ratio(centre, sigma[pixel], records["deformation"], records["energy_conserving"])
+    return pixel_means(records, records["factor"] * np.where(flat, _core_lobe(records), rest)[:, None])
+
+
+def sampled_model_image(records: Records, line_share: float, statistics=None, draws: int = 4,
+                        seed: int = 20261218) -> np.ndarray:
+    """Δ drawn from the far field's model of each footprint (eq. (F12)–(F14): Δ = 0 with probability c,
+    else one of the two lines N(μ, Σ±) at even odds; clamped to |Δ| ≤ 0.99 as eq. (22)), ``draws`` per
+    ray, through the exact warp D(T⁻¹(h; Δ)). This image differs from the truth by the model of Δ's
+    distribution alone (and Monte Carlo noise), and from the far field's by its approximation of the
+    warp."""
+    from burnish.conformance.farfield import line_split
+    from burnish.conformance.model.warp import d_deformed
+
+    core, mu, sigma, _ = statistics if statistics is not None else footprint_statistics(records)
+    pixel, h = records["pixel"], records["h"]
+    rng = np.random.default_rng(seed)
+    plus, minus = line_split(sigma, line_share)
+    total = np.zeros(len(h))
+    for _ in range(draws):
+        cov = np.where((rng.random(len(h)) < 0.5)[:, None], plus[pixel], minus[pixel])
+        a, b, c = cov[:, 0], cov[:, 1], cov[:, 2]
+        l11 = np.sqrt(np.maximum(a, 0.0))
+        l21 = np.where(l11 > 0.0, c / np.where(l11 > 0.0, l11, 1.0), 0.0)
+        l22 = np.sqrt(np.maximum(b - l21 * l21, 0.0))
+        z = rng.standard_normal((len(h), 2))
+        delta = mu[pixel] + np.stack((l11 * z[:, 0], l21 * z[:, 0] + l22 * z[:, 1]), axis=-1)
+        length = np.sqrt(np.sum(delta * delta, axis=-1))
+        delta = delta * np.minimum(1.0, 0.99 / np.maximum(length, 1e-300))[:, None]
+        delta = np.where((rng.random(len(h)) < core[pixel])[:, None], 0.0, delta)
+        # The rotation θ is _lobe's: d_deformed turns by 0.
+        total += d_deformed(h, delta, lambda p: _lobe(records, p), records["deformation"], 0.0,
+                            records["energy_conserving"])
+    return pixel_means(records, records["factor"] * (total / draws)[:, None])
+
+
+def partition_image(records: Records, sectors: int, bands: int, axis: float = 0.0) -> np.ndarray:
+    """The rest split into ``sectors`` equal sectors of Δ's direction, the first starting ``axis``
+    radians from T (two sectors: the half-planes on either side of that axis), × ``bands`` radial bands
+    (edges at the quantiles k/bands of the records' rest |Δ|), each part a widened lobe (eq. (F9), (F15)) with its
+    own exact mean and covariance over the pixel's rays, weighted by its share; flat rays are the core
+    of eq. (F13). 1 × 1 is the far field with one rest lobe (β = 0); more parts give a finer Gaussian
+    mixture of the same rays, which tends to the exact expectation."""
+    from burnish.conformance.farfield import FLAT_DELTA, covariance, d_far_field_mixture
+
+    if sectors < 1 or bands < 1:
+        raise ValueError(f"a partition needs at least one sector and one band, got {sectors} × {bands}")
+    pixel, h, delta = records["pixel"], records["h"], records["delta"]
+    width, height = records.size
+    n = width * height
+    radius = np.sqrt(np.sum(delta * delta, axis=-1))
+    flat = radius <= FLAT_DELTA
+    edges = np.quantile(radius[~flat], np.arange(1, bands) / bands) if np.any(~flat) else np.zeros(bands - 1)
+    angle = (np.arctan2(delta[:, 1], delta[:, 0]) - axis) % (2.0 * np.pi)
+    label = np.minimum((angle / (2.0 * np.pi) * sectors).astype(int), sectors - 1) * bands + np.searchsorted(edges, radius)
+    label = np.where(flat, -1, label)
+    count = np.maximum(np.bincount(pixel, minlength=n).astype(np.float64), 1.0)
+    value = (np.bincount(pixel, flat.astype(np.float64), n) / count)[pixel] * _core_lobe(records)
+    x, y = delta[:, 0], delta[:, 1]
+    for part in range(sectors * bands):
+        inside = (label == part).astype(np.float64)
+        mass = np.bincount(pixel, inside, n)
+        if not np.any(mass > 0.0):
+            continue
+        safe = np.where(mass > 0.0, mass, 1.0)
+        first = np.stack([np.bincount(pixel, inside * c, n) / safe for c in (x, y)], axis=-1)
+        second = np.stack([np.bincount(pixel, inside * c, n) / safe for c in (x * x, y * y, x * y)], axis=-1)
+        lobe = d_far_field_mixture(h, np.zeros(len(h)), first[pixel], covariance(first, second)[pixel],
+                                   records["distribution"], records["params"], records["rotation"],
+                                   records["deformation"], records["energy_conserving"], line_share=0.0)
+        value += (mass / count)[pixel] * lobe
+    return pixel_means(records, records["factor"] * value[:, None])
+
+
+def shuffled_image(records: Records, seed: int = 20261218) -> np.ndarray:
+    """The truth with each ray's Δ exchanged for another ray's of the same pixel (a random permutation per
+    pixel) through the exact warp: the footprint's distribution of Δ is kept and its pairing with h is
+    not, which is all a far field (statistics of the footprint, not of the ray) can reproduce."""
+    from burnish.conformance.model.warp import d_deformed
+
+    pixel = records["pixel"]
+    order = np.argsort(pixel, kind="stable")
+    shuffled = np.lexsort((np.random.default_rng(seed).random(len(pixel)), pixel))
+    source = np.empty(len(pixel), dtype=np.int64)
+    source[order] = shuffled
+    value = d_deformed(records["h"], records["delta"][source], lambda p: _lobe(records, p), records["deformation"],
+                       0.0, records["energy_conserving"])
+    return pixel_means(records, records["factor"] * value[:, None])
+
+
+def _parts_label(sectors: int, bands: int) -> str:
+    return f"{sectors * bands} part{'s' if sectors * bands > 1 else ''} ({sectors} × {bands})"
+
+
+def subset(records: Records, pixels) -> Records:
+    """The records of the rays of ``pixels`` (flat indices) only; the truth image is kept whole."""
+    keep = np.isin(records["pixel"], np.asarray(pixels))
+    return Records({k: (v[keep] if isinstance(v, np.ndarray) and k != "truth" else v) for k, v in records.items()})
+
 def _cached_record(out: Path, label: str, scene, camera, size: int, rays: int) -> Records:
     from burnish.conformance.reference.render import code_hash
 
@@ -210,8 +356,10 @@ def _models(line_shares):
     return [("mean Δ", "mean-delta", 0.0)] + [(f"far field β {b:g}", "far-field", b) for b in line_shares]
 
 
-def study_levels(levels, size: int, rays: int | None, line_shares, mass_ratio: bool, out: Path) -> list[dict]:
-    """FLIP and relative L1 of each model at each level of the ladder (punctual), and shares of mean Δ's."""
+def study_levels(levels, size: int, rays: int | None, line_shares, mass_ratio: bool, out: Path,
+                 partitions=(), axis: float = 0.0) -> list[dict]:
+    """FLIP and relative L1 of each model at each level of the ladder (punctual), and shares of mean Δ's;
+    ``partitions`` (sectors, bands) add :func:`partition_image` rows."""
     from . import minification as M
 
     scene = M.load_scene("punctual")
@@ -225,11 +373,28 @@ def study_levels(levels, size: int, rays: int | None, line_shares, mass_ratio: b
         for label, model, beta in _models(line_shares):
             image = model_image(records, model, beta, mass_ratio, statistics)
             errors[label] = M.image_errors(records["truth"], image)
+        for sectors, bands in partitions:
+            image = partition_image(records, sectors, bands, axis)
+            errors[_parts_label(sectors, bands)] = M.image_errors(records["truth"], image)
         base = errors["mean Δ"]
         rows.append({"level": level, "texels_per_pixel": 2 ** level, "rays": n, "size": size, "errors": errors,
                      "shares": {k: {"flip": e["flip"] / base["flip"], "rel_l1": e["rel_l1"] / base["rel_l1"]}
                                 for k, e in errors.items()}})
     return rows
+
+
+def _box_errors(regions, truth, image, only=None) -> list[dict]:
+    """Each region's box mean against the truth's, and whether it is outside the region's relative budget
+    (error None for the regions not in ``only``, when given)."""
+    boxes = []
+    for index, region in enumerate(regions):
+        x0, y0, x1, y1 = region["box"]
+        if only is not None and index not in only:
+            boxes.append({"box": region["box"], "error": None, "outside": None})
+            continue
+        error = image[y0:y1, x0:x1].mean() / truth[y0:y1, x0:x1].mean() - 1.0
+        boxes.append({"box": region["box"], "error": float(error), "outside": bool(abs(error) > region["mean"]["rel"])})
+    return boxes
 
 
 def study_distance(line_shares, mass_ratio: bool, out: Path) -> dict:
@@ -250,15 +415,51 @@ def study_distance(line_shares, mass_ratio: bool, out: Path) -> dict:
     result = {"case": case.id, "models": {}}
     for label, model, beta in _models(line_shares)[1:]:
         image = model_image(records, model, beta, mass_ratio, statistics)
-        boxes = []
-        for region in case.tolerance["regions"]:
-            x0, y0, x1, y1 = region["box"]
-            error = image[y0:y1, x0:x1].mean() / truth[y0:y1, x0:x1].mean() - 1.0
-            boxes.append({"box": region["box"], "error": float(error),
-                          "outside": bool(abs(error) > region["mean"]["rel"])})
-        result["models"][label] = boxes
+        result["models"][label] = _box_errors(case.tolerance["regions"], truth, image)
     return result
 
+
+def decomposition(records: Records, regions, line_share: float, partitions, axis: float = 0.0) -> dict:
+    """Where the far field's error on ``records`` comes from, box by box (``regions``: a case's
+    tolerance regions, each with a ``box`` and a ``mean.rel`` budget): the far field's box means; with
+    each ray's Δ exchanged within its pixel (:func:`shuffled_image`); with the footprint's own Δ through
+    the far field's warp (:func:`shift_image`); with Δ drawn from its
+    model through the exact warp (:func:`sampled_model_image`); and, on the boxes the far field fails
+    only, with the rest partitioned into finer Gaussian mixtures (:func:`partition_image`,
+    ``partitions`` a list of (sectors, bands)). Returns {"models": {label: boxes}}, a box's error None
+    where it was not judged."""
+    statistics = footprint_statistics(records)
+    truth = records["truth"]
+    far = f"far field β {line_share:g}"
+    models = {far: model_image(records, "far-field", line_share, statistics=statistics),
+              "own Δ, shuffled in its pixel": shuffled_image(records),
+              "own Δ, far field's warp": shift_image(records, statistics),
+              f"model Δ (β {line_share:g}), exact warp": sampled_model_image(records, line_share, statistics)}
+    result = {"models": {k: _box_errors(regions, truth, v) for k, v in models.items()}}
+    failing = {i for i, b in enumerate(result["models"][far]) if b["outside"]}
+    if failing and partitions:
+        width, _ = records.size
+        pixels = [y * width + x for i in sorted(failing) for x0, y0, x1, y1 in [regions[i]["box"]]
+                  for y in range(y0, y1) for x in range(x0, x1)]
+        part = subset(records, pixels)
+        for sectors, bands in partitions:
+            result["models"][f"{_parts_label(sectors, bands)}, its failing boxes"] = _box_errors(
+                regions, truth, partition_image(part, sectors, bands, axis), only=failing)
+    return result
+
+
+def study_decomposition(line_share: float, partitions, out: Path, axis: float = 0.0) -> dict:
+    """:func:`decomposition` on the punctual distance case (its records cached in ``out``)."""
+    from burnish.conformance.runner.distance import load_distance_cases
+
+    from . import minification as M
+
+    case = next(c for c in load_distance_cases() if c.id == DISTANCE_CASE)
+    scene = M.load_scene("punctual")
+    width, _ = case.size
+    records = _cached_record(out, case.id, scene, scene.cameras[case.data["camera"]], width,
+                             case.data["footprint"]["referenceSupersample"])
+    return {"case": case.id, **decomposition(records, case.tolerance["regions"], line_share, partitions, axis)}
 
 def _print_levels(rows) -> None:
     labels = list(rows[0]["errors"])
@@ -275,11 +476,13 @@ def _print_distance(result) -> None:
     print(f"{result['case']}: box means' relative error (%), * outside the case's budget")
     for label, boxes in result["models"].items():
         side = int(round(math.sqrt(len(boxes))))
-        outside = sum(b["outside"] for b in boxes)
-        print(f"  {label}: {outside} of {len(boxes)} outside, "
-              f"{100 * min(b['error'] for b in boxes):+.0f} % … {100 * max(b['error'] for b in boxes):+.0f} %")
+        judged = [b for b in boxes if b["error"] is not None]
+        outside = sum(b["outside"] for b in judged)
+        print(f"  {label}: {outside} of {len(judged)} outside, "
+              f"{100 * min(b['error'] for b in judged):+.0f} % … {100 * max(b['error'] for b in judged):+.0f} %")
         for r in range(side):
-            print("    " + " ".join(f"{100 * b['error']:+5.0f}{'*' if b['outside'] else ' '}"
+            print("    " + " ".join("     · " if b["error"] is None else
+                                    f"{100 * b['error']:+5.0f}{'*' if b['outside'] else ' '}"
                                     for b in boxes[r * side:(r + 1) * side]))
 
 
@@ -290,6 +493,18 @@ def _floats(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(f"not a comma-separated list of numbers: {text!r}") from error
     if not values or any(not 0.0 <= v <= 1.0 for v in values):
         raise argparse.ArgumentTypeError(f"line shares are numbers in [0, 1], got {text!r}")
+    return values
+
+
+def _partitions(text: str) -> list[tuple[int, int]]:
+    if text == "none":
+        return []
+    try:
+        values = [tuple(int(v) for v in x.lower().split("x")) for x in text.split(",") if x.strip()]
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(f"not a comma-separated list of SECTORSxBANDS: {text!r}") from error
+    if any(len(v) != 2 or not 1 <= v[0] <= 64 or not 1 <= v[1] <= 8 for v in values):
+        raise argparse.ArgumentTypeError(f"partitions are SECTORSxBANDS, 1–64 sectors and 1–8 bands, got {text!r}")
     return values
 
 
@@ -320,6 +535,15 @@ def main(argv=None) -> int:
                         help=f"the far field's β values (eq. (F14); default 0,{LINE_SHARE:g})")
     parser.add_argument("--no-mass-ratio", action="store_true", help="the far field without eq. (F15)")
     parser.add_argument("--distance", action="store_true", help=f"also judge {DISTANCE_CASE} by its box means")
+    parser.add_argument("--decompose", type=_partitions, nargs="?", const=DEFAULT_PARTITIONS, default=None,
+                        metavar="SxB,…",
+                        help=f"split the far field's error on {DISTANCE_CASE} into its warp and its model of Δ, and "
+                             "score finer Gaussian mixtures (S sectors × B bands of Δ) on the boxes it fails "
+                             f"(default {','.join(f'{a}x{b}' for a, b in DEFAULT_PARTITIONS)}; 'none': no partitions); "
+                             "with --levels, the same mixtures are scored on every level too")
+    parser.add_argument("--partition-axis", type=float, default=0.0, metavar="DEG",
+                        help="where the partitions' first sector starts, degrees from T (default 0; two sectors "
+                             "are the half-planes on either side of this axis)")
     parser.add_argument("--out", type=Path, default=Path("out/footprint-models"), metavar="DIR",
                         help="records cache and footprint-models.json (default out/footprint-models)")
     args = parser.parse_args(argv)
@@ -327,16 +551,25 @@ def main(argv=None) -> int:
         parser.error(f"--size must be from 4 to 256, got {args.size}")
     if args.rays is not None and not 1 <= args.rays <= 128:
         parser.error(f"--rays must be from 1 to 128, got {args.rays}")
-    if not args.levels and not args.distance:
-        parser.error("nothing to do: give --levels or --distance")
+    if not args.levels and not args.distance and args.decompose is None:
+        parser.error("nothing to do: give --levels, --distance or --decompose")
+    if not math.isfinite(args.partition_axis):
+        parser.error(f"--partition-axis must be a finite angle, got {args.partition_axis}")
     mass_ratio = not args.no_mass_ratio
     report = {"line_shares": args.line_share, "mass_ratio": mass_ratio}
+    if args.decompose is not None:
+        report["partition_axis_degrees"] = args.partition_axis
     if args.levels:
-        report["levels"] = study_levels(args.levels, args.size, args.rays, args.line_share, mass_ratio, args.out)
+        report["levels"] = study_levels(args.levels, args.size, args.rays, args.line_share, mass_ratio, args.out,
+                                        args.decompose or (), math.radians(args.partition_axis))
         _print_levels(report["levels"])
     if args.distance:
         report["distance"] = study_distance(args.line_share, mass_ratio, args.out)
         _print_distance(report["distance"])
+    if args.decompose is not None:
+        beta = args.line_share[-1]
+        report["decomposition"] = study_decomposition(beta, args.decompose, args.out, math.radians(args.partition_axis))
+        _print_distance(report["decomposition"])
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "footprint-models.json").write_text(json.dumps(report, indent=1))
     print(f"report: {args.out / 'footprint-models.json'}")
