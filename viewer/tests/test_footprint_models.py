@@ -145,3 +145,43 @@ def test_decompose_argument(tmp_path):
         with pytest.raises(SystemExit) as exit_:
             fm.main(["--levels", "none", "--decompose", bad, "--out", str(tmp_path)])
         assert exit_.value.code == 2
+
+
+def test_environment_lights_sum_to_the_map_and_refuse_a_count_that_is_not_square():
+    """Under a uniform map of radiance 2 each of the N lights carries L/(N·pdf) = 2·4π/N (the map's own
+    importance sampling, pdf = 1/4π there), so they sum to the map's ∫L dω = 8π; their directions
+    are unit and cover both hemispheres."""
+    from burnish.scene.model import Environment
+
+    lights = fm.environment_lights(Environment(np.full((16, 32, 3), 2.0, np.float32)), 64)
+    assert len(lights) == 64
+    total = np.sum([light.color for light in lights], axis=0)
+    np.testing.assert_allclose(total, 8.0 * np.pi, rtol=1e-5)
+    directions = np.array([-light.direction for light in lights])
+    np.testing.assert_allclose(np.linalg.norm(directions, axis=-1), 1.0, rtol=1e-12)
+    assert (directions[:, 1] > 0).any() and (directions[:, 1] < 0).any()
+    with pytest.raises(ValueError, match="square"):
+        fm.environment_lights(Environment(np.ones((4, 8, 3), np.float32)), 10)
+
+
+def test_studio_stand_in_records_every_ray_once_per_light_and_rebuild_the_image():
+    """Under 16 lights standing in for the studio, at one ray a pixel: every ray has 16 entries (so a
+    pixel's statistics are its rays'), the records rebuild the renderer's image (record() checks it),
+    and the lobe at the footprint's mean Δ, a single point's own Δ, is that image again."""
+    scene = fm.studio_stand_in(16)
+    assert len(scene.lights) == 16 and scene.environment is None
+    records = fm.record(scene, mn.level_camera(scene, 3, 6), 6, 1)
+    assert np.bincount(records["pixel"], minlength=36).tolist() == [16] * 36
+    mean = fm.model_image(records, "mean-delta")
+    np.testing.assert_allclose(mean, records["truth"], rtol=1e-9, atol=1e-12 * records["truth"].max())
+
+
+def test_studio_lights_arguments(tmp_path):
+    """--studio-lights takes a perfect square and is refused beside the punctual distance case, and a
+    level whose records would not fit is refused before it renders."""
+    for bad in (["--studio-lights", "1000"], ["--studio-lights", "16", "--distance"],
+                ["--studio-lights", "16", "--decompose"], ["--studio-lights", "4096", "--size", "64"]):
+        with pytest.raises(SystemExit) as exit_:
+            fm.main(bad + ["--out", str(tmp_path)])
+        assert exit_.value.code == 2
+    assert not list(tmp_path.glob("records-*"))

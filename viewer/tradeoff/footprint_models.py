@@ -17,14 +17,21 @@ Models:
 - ``mean Δ``: the lobe at the footprint's exact mean Δ, Σ = 0: the best that mipmapping Δ can do,
   and the baseline the shares are taken against;
 - ``far field β``: the two-part far field of eq. (F13)–(F15) with the lines' share β of eq. (F14)
-  (β = 0: one widened rest lobe), the mass ratio of eq. (F15) unless ``--no-mass-ratio``.
+  (β = 0: one widened rest lobe), the mass ratio of eq. (F15) unless ``--no-mass-ratio``;
+- ``N parts (S × B)`` (``--partitions``): the rest split into S sectors of Δ's direction × B bands of
+  |Δ|, each part a widened lobe with its own exact moments (a finer Gaussian mixture of the same
+  rays, which tends to the truth as the parts shrink).
+
+``--studio-lights N`` scores the levels under the studio instead: the map is replaced by N directional
+lights drawn from its own importance sampling (the same lights for the truth and every model), so
+that each (ray, light) pair is again a factor times D′; at 12² pixels and 1024 lights the truth is
+within 2 % of the studio's own mean radiance at 8 : 1 (5 % relative L1 per pixel).
 
 ``--decompose`` splits the far field's error on the punctual distance case, box by box, into its two
 approximations: the footprint's own Δ through the far field's warp (its shift by μ and eq. (F15):
 what is left is the warp's share) and Δ drawn from the far field's model of the footprint through
 the exact warp (the model of Δ's distribution's share); on the boxes the far field fails it also
-scores finer Gaussian mixtures of the same rays (the rest split into sectors of Δ's direction ×
-bands of |Δ|, each part with its own exact moments), which tend to the truth as the parts shrink.
+scores the partitions.
 
 Per level (2^level texels per pixel) it prints mean FLIP and relative L1 of each model against
 the ground truth and their shares of mean Δ's. ``--distance`` judges the punctual case at a
@@ -53,10 +60,15 @@ examples:
   python -m burnish.viewer.tradeoff.footprint_models --levels 3 --size 16 --rays 8 --out out/fm-quick
   python -m burnish.viewer.tradeoff.footprint_models --distance --levels none
   python -m burnish.viewer.tradeoff.footprint_models --decompose --levels none --line-share 0.3
+  python -m burnish.viewer.tradeoff.footprint_models --partitions 1x1,2x2 --line-share 0.3
+  python -m burnish.viewer.tradeoff.footprint_models --studio-lights 1024 --levels 3 --partitions 2x2
 """
 
 #: Rays modelled at once (a ray's model evaluation holds a few dozen float64 temporaries).
 CHUNK = 1 << 18
+#: Records one study level may hold ((ray, light) pairs): the studio stand-in at 12², 16² rays and 1024
+#: lights, 37.7 million, peaked at 16.7 GB (about 450 bytes each while recorded, sorted and checked).
+MAX_PAIRS = 40_000_000
 #: The distance case this study can judge (its reference is a metal under one light).
 DISTANCE_CASE = "minification-16to1-punctual"
 #: The finer Gaussian mixtures --decompose scores by default (sectors × bands of the rest's Δ).
@@ -64,9 +76,10 @@ DEFAULT_PARTITIONS = [(1, 1), (2, 2), (2, 3), (8, 3)]
 
 
 class Records(dict):
-    """Per-ray records of one render: ``pixel`` (n,) int, ``h`` (n, 3), ``delta`` (n, 2),
-    ``factor`` (n, 3) (F·V·E·NoL), ``params`` (n, 2), ``rotation`` (n,), ``truth`` (H, W, 3) (the
-    renderer's image); ``distribution``, ``deformation``, ``energy_conserving`` of the material."""
+    """Per-ray records of one render (per (ray, light) pair under several lights, every ray with one entry
+    per light): ``pixel`` (n,) int, ``h`` (n, 3), ``delta`` (n, 2), ``factor`` (n, 3) (F·V·E·NoL, times the
+    light count), ``params`` (n, 2), ``rotation`` (n,), ``truth`` (H, W, 3) (the renderer's image);
+    ``distribution``, ``deformation``, ``energy_conserving`` of the material."""
 
     @property
     def size(self) -> tuple[int, int]:
@@ -88,24 +101,30 @@ def _recording(sink: list):
     original = render_module.punctual_radiance
 
     def recorded(lights, position, frame, v, material, delta, technique):
-        value = original(lights, position, frame, v, material, delta, technique)
-        if len(lights) != 1 or technique != "mdf":
-            raise ValueError("the footprint study needs one light and the mdf technique")
+        if not lights or technique != "mdf":
+            raise ValueError("the footprint study needs lights and the mdf technique")
         if not np.all(np.asarray(material.metallic) == 1.0):
             raise ValueError("the footprint study needs a metal: its radiance must be F·D′·V·E·NoL alone")
-        _, to_light = light_irradiance(lights[0], position)
-        half = to_tangent(to_light, frame) + v
-        h = half / np.linalg.norm(half, axis=-1, keepdims=True)
-        d = d_deformed(h[:, None, :], delta[:, None, :], material.d, material.deformation, material.rotation,
-                       material.energy_conserving)[:, 0]
-        if np.any(value[d <= 0.0] != 0.0):
-            raise ValueError("radiance where D′ = 0: the material is not a pure specular lobe")
-        factor = np.where(d[:, None] > 0.0, value / np.where(d > 0.0, d, 1.0)[:, None], 0.0)
-        params = np.column_stack([np.broadcast_to(np.asarray(a)[:, 0], len(h)) for a in material.params])
-        rotation = np.broadcast_to(np.asarray(material.rotation)[:, 0], len(h))
-        sink.append((position.copy(), h, delta.copy(), factor, value.copy(), params, rotation.copy(),
-                     (material.distribution, material.deformation, bool(material.energy_conserving))))
-        return value
+        count = len(lights)
+        params = np.column_stack([np.broadcast_to(np.asarray(a)[:, 0], len(position)) for a in material.params])
+        rotation = np.broadcast_to(np.asarray(material.rotation)[:, 0], len(position))
+        total = 0.0
+        # One entry per (ray, light), all kept: every ray has `count` entries, so a pixel's mean over its
+        # entries of count × (the light's part) is the ray-mean of the sum over the lights.
+        for light in lights:
+            value = original([light], position, frame, v, material, delta, technique)
+            _, to_light = light_irradiance(light, position)
+            half = to_tangent(to_light, frame) + v
+            h = half / np.linalg.norm(half, axis=-1, keepdims=True)
+            d = d_deformed(h[:, None, :], delta[:, None, :], material.d, material.deformation, material.rotation,
+                           material.energy_conserving)[:, 0]
+            if np.any(value[d <= 0.0] != 0.0):
+                raise ValueError("radiance where D′ = 0: the material is not a pure specular lobe")
+            factor = np.where(d[:, None] > 0.0, value / np.where(d > 0.0, d, 1.0)[:, None], 0.0)
+            sink.append((position.copy(), h, delta.copy(), count * factor, count * value, params, rotation.copy(),
+                         (material.distribution, material.deformation, bool(material.energy_conserving))))
+            total = total + value
+        return total
 
     render_module.punctual_radiance = recorded
     try:
@@ -114,9 +133,36 @@ def _recording(sink: list):
         render_module.punctual_radiance = original
 
 
+def environment_lights(environment, count: int, seed: int = 20261218) -> list:
+    """``count`` directional lights standing in for ``environment`` (a perfect square): the map's own
+    importance sampling at jittered stratified points, each light of irradiance L(ω)/(count · pdf(ω)),
+    so their sum is an unbiased estimate of the map's light for any surface. One fixed set lights the
+    truth and every model alike."""
+    from burnish.conformance.reference.environment import EnvironmentMap
+    from burnish.scene.model import Light
+
+    side = int(round(math.sqrt(count)))
+    if side * side != count or side < 1:
+        raise ValueError(f"the light count must be a perfect square, got {count}")
+    source = EnvironmentMap(environment)
+    rng = np.random.default_rng(seed)
+    grid = np.stack(np.meshgrid(np.arange(side), np.arange(side)), axis=-1).reshape(-1, 2)
+    directions, pdf = source.sample((grid + rng.random(grid.shape)) / side)
+    irradiance = source.radiance(directions) / (count * pdf[:, None])
+    lights = []
+    for d, e in zip(directions, irradiance):
+        x = np.cross((0.0, 1.0, 0.0) if abs(d[1]) < 0.9 else (1.0, 0.0, 0.0), d)
+        x /= np.linalg.norm(x)
+        world = np.eye(4)
+        world[:3, 0], world[:3, 1], world[:3, 2] = x, np.cross(d, x), d     # the light shines along −Z
+        lights.append(Light("directional", world, tuple(float(c) for c in e), 1.0))
+    return lights
+
+
 def record(scene, camera, size: int, rays: int, progress: bool = False) -> Records:
     """Render ``scene`` through ``camera`` at size² with rays² rays per pixel (one process) and
-    return its per-ray records. Raises ValueError where the records do not rebuild the image."""
+    return its per-ray records (per (ray, light) pair where the scene has several lights). Raises
+    ValueError where the records do not rebuild the image."""
     from burnish.conformance.reference import render
     from burnish.conformance.reference.camera import camera_axes
 
@@ -206,14 +252,22 @@ def _lobe(records, p) -> np.ndarray:
     return np.where(np.sum(p * p, axis=-1) < 1.0, value, 0.0)
 
 
+def _chunked(function, n: int) -> np.ndarray:
+    """function(slice) for CHUNK rays at a time, concatenated: the models' temporaries stay bounded."""
+    return np.concatenate([function(slice(start, start + CHUNK)) for start in range(0, n, CHUNK)]) if n else np.zeros(0)
+
+
 def _core_lobe(records) -> np.ndarray:
     """D′ at Δ = 0 for every ray: the far field's core (eq. (F13))."""
     from burnish.conformance.farfield import d_far_field_mixture
 
-    n = len(records["h"])
-    return d_far_field_mixture(records["h"], np.ones(n), np.zeros((n, 2)), np.zeros((n, 3)), records["distribution"],
-                               records["params"], records["rotation"], records["deformation"],
-                               records["energy_conserving"])
+    def part(s):
+        n = len(records["h"][s])
+        return d_far_field_mixture(records["h"][s], np.ones(n), np.zeros((n, 2)), np.zeros((n, 3)),
+                                   records["distribution"], records["params"][s], records["rotation"][s],
+                                   records["deformation"], records["energy_conserving"])
+
+    return _chunked(part, len(records["h"]))
 
 
 def shift_image(records: Records, statistics=None) -> np.ndarray:
@@ -298,9 +352,10 @@ def partition_image(records: Records, sectors: int, bands: int, axis: float = 0.
         safe = np.where(mass > 0.0, mass, 1.0)
         first = np.stack([np.bincount(pixel, inside * c, n) / safe for c in (x, y)], axis=-1)
         second = np.stack([np.bincount(pixel, inside * c, n) / safe for c in (x * x, y * y, x * y)], axis=-1)
-        lobe = d_far_field_mixture(h, np.zeros(len(h)), first[pixel], covariance(first, second)[pixel],
-                                   records["distribution"], records["params"], records["rotation"],
-                                   records["deformation"], records["energy_conserving"], line_share=0.0)
+        sigma = covariance(first, second)
+        lobe = _chunked(lambda s: d_far_field_mixture(
+            h[s], np.zeros(len(h[s])), first[pixel[s]], sigma[pixel[s]], records["distribution"], records["params"][s],
+            records["rotation"][s], records["deformation"], records["energy_conserving"], line_share=0.0), len(h))
         value += (mass / count)[pixel] * lobe
     return pixel_means(records, records["factor"] * value[:, None])
 
@@ -330,13 +385,17 @@ def subset(records: Records, pixels) -> Records:
     keep = np.isin(records["pixel"], np.asarray(pixels))
     return Records({k: (v[keep] if isinstance(v, np.ndarray) and k != "truth" else v) for k, v in records.items()})
 
-def _cached_record(out: Path, label: str, scene, camera, size: int, rays: int) -> Records:
+def _cached_record(out: Path, label: str, scene, camera, size: int, rays: int, lights: int | None = None) -> Records:
+    """``record`` through a cache in ``out``; ``lights``: the studio stand-in's light count (part of the key)."""
     from burnish.conformance.reference.render import code_hash
 
     from .minification import _asset_digest
 
-    key = json.dumps({"code": code_hash(), "asset": _asset_digest(), "size": size, "rays": rays,
-                      "camera": np.round(np.asarray(camera.world), 12).tolist(), "yfov": camera.yfov}, sort_keys=True)
+    fields = {"code": code_hash(), "asset": _asset_digest(), "size": size, "rays": rays,
+              "camera": np.round(np.asarray(camera.world), 12).tolist(), "yfov": camera.yfov}
+    if lights is not None:
+        fields["environment_lights"] = lights
+    key = json.dumps(fields, sort_keys=True)
     path = out / f"records-{label}-{hashlib.sha256(key.encode()).hexdigest()[:16]}.npz"
     if path.is_file():
         with np.load(path) as data:
@@ -356,18 +415,35 @@ def _models(line_shares):
     return [("mean Δ", "mean-delta", 0.0)] + [(f"far field β {b:g}", "far-field", b) for b in line_shares]
 
 
-def study_levels(levels, size: int, rays: int | None, line_shares, mass_ratio: bool, out: Path,
-                 partitions=(), axis: float = 0.0) -> list[dict]:
-    """FLIP and relative L1 of each model at each level of the ladder (punctual), and shares of mean Δ's;
-    ``partitions`` (sectors, bands) add :func:`partition_image` rows."""
+def studio_stand_in(lights: int):
+    """The ladder under ``lights`` directional lights that stand in for the studio map
+    (:func:`environment_lights`), the map itself removed: every (ray, light) pair is linear in D′."""
     from . import minification as M
 
-    scene = M.load_scene("punctual")
+    scene = M.load_scene("studio")
+    scene.lights = environment_lights(scene.environment, lights)
+    scene.environment = None
+    return scene
+
+
+def study_levels(levels, size: int, rays: int | None, line_shares, mass_ratio: bool, out: Path,
+                 partitions=(), axis: float = 0.0, lights: int | None = None) -> list[dict]:
+    """FLIP and relative L1 of each model at each level of the ladder, and shares of mean Δ's; under its
+    punctual light, or with ``lights`` under that many lights standing in for the studio map
+    (:func:`studio_stand_in`); ``partitions`` (sectors, bands) add :func:`partition_image` rows."""
+    from . import minification as M
+
+    scene = M.load_scene("punctual") if lights is None else studio_stand_in(lights)
+    prefix = "level" if lights is None else f"studio{lights}-level"
     rows = []
     for level in levels:
         camera = M.level_camera(scene, level, size)
         n = rays or M.supersample(level, M.FULL)
-        records = _cached_record(out, f"level{level}", scene, camera, size, n)
+        pairs = size * size * n * n * (lights or 1)
+        if pairs > MAX_PAIRS:
+            raise ValueError(f"level {level}: {size}² pixels × {n}² rays × {lights or 1} lights is {pairs:,} records, "
+                             f"over {MAX_PAIRS:,}: give a smaller --size, --rays or --lights")
+        records = _cached_record(out, f"{prefix}{level}", scene, camera, size, n, lights)
         statistics = footprint_statistics(records)
         errors = {}
         for label, model, beta in _models(line_shares):
@@ -461,9 +537,9 @@ def study_decomposition(line_share: float, partitions, out: Path, axis: float = 
                              case.data["footprint"]["referenceSupersample"])
     return {"case": case.id, **decomposition(records, case.tolerance["regions"], line_share, partitions, axis)}
 
-def _print_levels(rows) -> None:
+def _print_levels(rows, scene: str = "punctual") -> None:
     labels = list(rows[0]["errors"])
-    print("footprint models on the reference's own rays (the ladder, punctual): FLIP / relative L1, "
+    print(f"footprint models on the reference's own rays (the ladder, {scene}): FLIP / relative L1, "
           "share of mean Δ's in brackets")
     print(f"  {'texels/px':>9s}  {'rays':>4s}  " + "  ".join(f"{k:>26s}" for k in labels))
     for row in rows:
@@ -528,7 +604,13 @@ def main(argv=None) -> int:
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--levels", type=_levels, default=[3, 4, 5], metavar="A,B",
                         help="ladder levels (2^level texels per pixel; default 3,4,5; 'none' for --distance alone)")
-    parser.add_argument("--size", type=int, default=48, help="image side in pixels (default 48, the study's)")
+    parser.add_argument("--size", type=int, default=None,
+                        help="image side in pixels (default 48, the study's; 12 with --studio-lights)")
+    parser.add_argument("--studio-lights", type=int, default=None, metavar="N",
+                        help="score the levels under N directional lights standing in for the studio map (its own "
+                             "importance sampling, N a perfect square, e.g. 1024), not the punctual light; the "
+                             "records are per (ray, light): at the default 12² and 1024 lights level 3 with three "
+                             "partitions took 14 minutes and 17 GB; larger levels need a smaller --size or fewer lights")
     parser.add_argument("--rays", type=int, default=None, metavar="N",
                         help="N × N rays per pixel (default: the study's, 2·max(8, texels per pixel))")
     parser.add_argument("--line-share", type=_floats, default=[0.0, LINE_SHARE], metavar="B,C",
@@ -539,16 +621,26 @@ def main(argv=None) -> int:
                         metavar="SxB,…",
                         help=f"split the far field's error on {DISTANCE_CASE} into its warp and its model of Δ, and "
                              "score finer Gaussian mixtures (S sectors × B bands of Δ) on the boxes it fails "
-                             f"(default {','.join(f'{a}x{b}' for a, b in DEFAULT_PARTITIONS)}; 'none': no partitions); "
-                             "with --levels, the same mixtures are scored on every level too")
+                             f"(default {','.join(f'{a}x{b}' for a, b in DEFAULT_PARTITIONS)}; 'none': no partitions)")
+    parser.add_argument("--partitions", type=_partitions, default=[], metavar="SxB,…",
+                        help="score these Gaussian mixtures of the rest (S sectors × B bands of Δ, as --decompose) "
+                             "on every level too")
     parser.add_argument("--partition-axis", type=float, default=0.0, metavar="DEG",
                         help="where the partitions' first sector starts, degrees from T (default 0; two sectors "
                              "are the half-planes on either side of this axis)")
     parser.add_argument("--out", type=Path, default=Path("out/footprint-models"), metavar="DIR",
                         help="records cache and footprint-models.json (default out/footprint-models)")
     args = parser.parse_args(argv)
+    if args.size is None:
+        args.size = 48 if args.studio_lights is None else 12
     if not 4 <= args.size <= 256:
         parser.error(f"--size must be from 4 to 256, got {args.size}")
+    if args.studio_lights is not None:
+        side = int(round(math.sqrt(max(args.studio_lights, 0))))
+        if not 1 <= args.studio_lights <= 4096 or side * side != args.studio_lights:
+            parser.error(f"--studio-lights must be a perfect square from 1 to 4096, got {args.studio_lights}")
+        if args.distance or args.decompose is not None:
+            parser.error("--distance and --decompose judge the punctual distance case: not with --studio-lights")
     if args.rays is not None and not 1 <= args.rays <= 128:
         parser.error(f"--rays must be from 1 to 128, got {args.rays}")
     if not args.levels and not args.distance and args.decompose is None:
@@ -557,12 +649,19 @@ def main(argv=None) -> int:
         parser.error(f"--partition-axis must be a finite angle, got {args.partition_axis}")
     mass_ratio = not args.no_mass_ratio
     report = {"line_shares": args.line_share, "mass_ratio": mass_ratio}
-    if args.decompose is not None:
+    if args.decompose is not None or args.partitions:
         report["partition_axis_degrees"] = args.partition_axis
+    if args.studio_lights is not None:
+        report["studio_lights"] = args.studio_lights
     if args.levels:
-        report["levels"] = study_levels(args.levels, args.size, args.rays, args.line_share, mass_ratio, args.out,
-                                        args.decompose or (), math.radians(args.partition_axis))
-        _print_levels(report["levels"])
+        try:
+            report["levels"] = study_levels(args.levels, args.size, args.rays, args.line_share, mass_ratio, args.out,
+                                            args.partitions, math.radians(args.partition_axis),
+                                            args.studio_lights)
+        except ValueError as error:
+            parser.error(str(error))
+        _print_levels(report["levels"], "punctual" if args.studio_lights is None else
+                      f"studio as {args.studio_lights} lights")
     if args.distance:
         report["distance"] = study_distance(args.line_share, mass_ratio, args.out)
         _print_distance(report["distance"])
