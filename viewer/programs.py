@@ -126,12 +126,12 @@ class ShadingOptions:
             raise ValueError(f"farfield_taps must be an integer 1…{MAX_FARFIELD_TAPS}, got {self.farfield_taps!r}")
 
 
-
 def default_farfield_taps(use_ibl: bool) -> int:
     """The far field's lookups per footprint side when none is asked for: ENVIRONMENT_FARFIELD_TAPS
     (2 × 2) where an environment lights the frame, DEFAULT_FARFIELD_TAPS (1) under punctual lights
     alone: the cheapest setting that meets the far field's accuracy bars in each (measured above)."""
     return ENVIRONMENT_FARFIELD_TAPS if use_ibl else DEFAULT_FARFIELD_TAPS
+
 
 #: The scratch sampler filters under which the far field replaces the scratch texture: its
 #: textures are read trilinearly, which is the per-texel lookup only for these (GL enums).
