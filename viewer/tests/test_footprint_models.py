@@ -102,7 +102,8 @@ def test_finer_partitions_of_the_rest_tend_to_the_truth(level3_records):
     so finer mixtures come closer to the exact expectation (measured relative L1 at 12², level 3: 1 × 1
     0.069, 2 × 2 0.030, 8 × 3 0.009). Bounds: each finer one below 0.8 × the coarser one's."""
     truth = level3_records["truth"]
-    errors = [mn.image_errors(truth, fm.partition_image(level3_records, s, b))["rel_l1"] for s, b in ((1, 1), (2, 2), (8, 3))]
+    errors = [mn.image_errors(truth, fm.partition_image(level3_records, s, b))["rel_l1"]
+              for s, b in ((1, 1), (2, 2), (8, 3))]
     assert errors[1] < 0.8 * errors[0] and errors[2] < 0.8 * errors[1], errors
     with pytest.raises(ValueError, match="sector"):
         fm.partition_image(level3_records, 0, 1)

@@ -285,7 +285,8 @@ def shift_image(records: Records, statistics=None) -> np.ndarray:
     flat = np.sum(delta * delta, axis=-1) <= FLAT_DELTA * FLAT_DELTA
     centre = mu[pixel]
     q = unwarp(h, centre, records["deformation"]) - (delta - centre)
-    rest = _lobe(records, q) * warp_mass_ratio(centre, sigma[pixel], records["deformation"], records["energy_conserving"])
+    mass = warp_mass_ratio(centre, sigma[pixel], records["deformation"], records["energy_conserving"])
+    rest = _lobe(records, q) * mass
     return pixel_means(records, records["factor"] * np.where(flat, _core_lobe(records), rest)[:, None])
 
 
@@ -339,7 +340,8 @@ def partition_image(records: Records, sectors: int, bands: int, axis: float = 0.
     flat = radius <= FLAT_DELTA
     edges = np.quantile(radius[~flat], np.arange(1, bands) / bands) if np.any(~flat) else np.zeros(bands - 1)
     angle = (np.arctan2(delta[:, 1], delta[:, 0]) - axis) % (2.0 * np.pi)
-    label = np.minimum((angle / (2.0 * np.pi) * sectors).astype(int), sectors - 1) * bands + np.searchsorted(edges, radius)
+    sector = np.minimum((angle / (2.0 * np.pi) * sectors).astype(int), sectors - 1)
+    label = sector * bands + np.searchsorted(edges, radius)
     label = np.where(flat, -1, label)
     count = np.maximum(np.bincount(pixel, minlength=n).astype(np.float64), 1.0)
     value = (np.bincount(pixel, flat.astype(np.float64), n) / count)[pixel] * _core_lobe(records)
@@ -441,8 +443,8 @@ def study_levels(levels, size: int, rays: int | None, line_shares, mass_ratio: b
         n = rays or M.supersample(level, M.FULL)
         pairs = size * size * n * n * (lights or 1)
         if pairs > MAX_PAIRS:
-            raise ValueError(f"level {level}: {size}² pixels × {n}² rays × {lights or 1} lights is {pairs:,} records, "
-                             f"over {MAX_PAIRS:,}: give a smaller --size, --rays or --lights")
+            raise ValueError(f"level {level}: {size}² pixels × {n}² rays × {lights or 1} lights is {pairs:,} "
+                             f"records, over {MAX_PAIRS:,}: give a smaller --size, --rays or --studio-lights")
         records = _cached_record(out, f"{prefix}{level}", scene, camera, size, n, lights)
         statistics = footprint_statistics(records)
         errors = {}
@@ -610,7 +612,8 @@ def main(argv=None) -> int:
                         help="score the levels under N directional lights standing in for the studio map (its own "
                              "importance sampling, N a perfect square, e.g. 1024), not the punctual light; the "
                              "records are per (ray, light): at the default 12² and 1024 lights level 3 with three "
-                             "partitions took 14 minutes and 17 GB; larger levels need a smaller --size or fewer lights")
+                             "partitions took 14 minutes and 17 GB; larger levels need a smaller --size or "
+                             "fewer lights")
     parser.add_argument("--rays", type=int, default=None, metavar="N",
                         help="N × N rays per pixel (default: the study's, 2·max(8, texels per pixel))")
     parser.add_argument("--line-share", type=_floats, default=[0.0, LINE_SHARE], metavar="B,C",
