@@ -475,8 +475,8 @@ def _box_errors(regions, truth, image, only=None) -> list[dict]:
     return boxes
 
 
-def study_distance(line_shares, mass_ratio: bool, out: Path) -> dict:
-    """Box means of each model on the punctual distance case against the case's budget."""
+def _distance_records(out: Path):
+    """The punctual distance case and its records (its camera, size and ray count; cached in ``out``)."""
     from burnish.conformance.runner.distance import load_distance_cases
 
     from . import minification as M
@@ -487,7 +487,12 @@ def study_distance(line_shares, mass_ratio: bool, out: Path) -> dict:
     if width != height:
         raise ValueError(f"{case.id}: the study renders square images, the case is {width} × {height}")
     camera = scene.cameras[case.data["camera"]]
-    records = _cached_record(out, case.id, scene, camera, width, case.data["footprint"]["referenceSupersample"])
+    return case, _cached_record(out, case.id, scene, camera, width, case.data["footprint"]["referenceSupersample"])
+
+
+def study_distance(line_shares, mass_ratio: bool, out: Path) -> dict:
+    """Box means of each model on the punctual distance case against the case's budget."""
+    case, records = _distance_records(out)
     statistics = footprint_statistics(records)
     truth = records["truth"]
     result = {"case": case.id, "models": {}}
@@ -528,16 +533,9 @@ def decomposition(records: Records, regions, line_share: float, partitions, axis
 
 def study_decomposition(line_share: float, partitions, out: Path, axis: float = 0.0) -> dict:
     """:func:`decomposition` on the punctual distance case (its records cached in ``out``)."""
-    from burnish.conformance.runner.distance import load_distance_cases
-
-    from . import minification as M
-
-    case = next(c for c in load_distance_cases() if c.id == DISTANCE_CASE)
-    scene = M.load_scene("punctual")
-    width, _ = case.size
-    records = _cached_record(out, case.id, scene, scene.cameras[case.data["camera"]], width,
-                             case.data["footprint"]["referenceSupersample"])
+    case, records = _distance_records(out)
     return {"case": case.id, **decomposition(records, case.tolerance["regions"], line_share, partitions, axis)}
+
 
 def _print_levels(rows, scene: str = "punctual") -> None:
     labels = list(rows[0]["errors"])
