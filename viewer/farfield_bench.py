@@ -58,10 +58,10 @@ def parts(taps: int = DEFAULT_FARFIELD_TAPS) -> dict:
                          "the flat core's lobe per light (eq. (F13))"),
         "no widening": ("farfield", (("farfield.glsl", "    if (f.sigma != vec3(0.0)) {\n", "    if (false) {\n"),),
                         "the two lines and the widened lobes' parameters (eq. (F5)–(F8), (F14))"),
-        "one line": ("farfield", (("lobe.glsl", "    float d = D_Lines(pz.xy, pz.z, s);\n",
-                                   "    float d = 2.0 * s.lineScale.x * D_Distribution(unrotate2(pz.xy, "
-                                   "s.lineAnisotropy.xy), pz.z, s.lineAlpha.xy);\n"),),
-                     "the rest's second line per light (eq. (F14)), against one lobe"),
+        "no halo": ("farfield", (("lobe.glsl", "    float d = D_Rest(pz.xy, pz.z, s);\n",
+                                  "    float d = (s.restScale.x + s.restScale.y) * D_Distribution(unrotate2(pz.xy, "
+                                  "s.restAnisotropy.xy), pz.z, s.restAlpha.xy);\n"),),
+                    "the rest's halo per light (eq. (F14)), against its line alone"),
         "no statistics": ("farfield", (("material.glsl", "    return footprintStatistics(a, b, texelDelta, blend,",
                                         "    return FootprintStatistics(blend * b.y, texelDelta + a.xy, vec3(a.zw, b.x));\n"
                                         "    return footprintStatistics(a, b, texelDelta, blend,"),),

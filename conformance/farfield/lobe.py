@@ -26,14 +26,20 @@ from ..model.warp import d_deformed
 LOBE_PRECISION_SCALE = {"ashikhmin-shirley": 1.0, "ward": 2.0, "ggx": 2.0}
 #: Widths past 1 leave the range of spec §3.2 (α ∈ (0, 1]); at α = 1 GGX is uniform on the disk.
 ALPHA_MAX = 1.0
-#: β of eq. (F14): the share of the rest's minor variance λ_min that the two lines' angle explains
-#: (the other 1 − β is their width). A scratch's Δ lies along its own normal, so a footprint's rest is
-#: a fan of lines through the origin, not an ellipse. Measured on the ladder (punctual, the
-#: reference's own rays, the footprint's exact moments), FLIP at 8, 16, 32 : 1 with β = 0 (one
-#: widened lobe), 0.4, 0.6, 0.8: 0.151, 0.135, 0.121, 0.124 / 0.188, 0.143, 0.117, 0.135 /
-#: 0.222, 0.168, 0.120, 0.138; on the ladder re-textured with the random and the mixed maps, 0.6
-#: was better than 0 and 0.4 too (spec §4.10).
-LINE_SHARE = 0.3
+#: w of eq. (F14): the halo's share of the rest's mass. A footprint's rest is mostly a line through
+#: its mean along Σ's major axis (a pit's long walls put Δ across the scratch, so along one axis),
+#: with a thin halo around it (the pits' rounded ends and the crossings of scratches put Δ off that
+#: axis): across the major axis its Δ is peaked with heavy tails, which one Gaussian of variance
+#: λ_min is not (its Gaussian tails are too bright a little way out, too dark far out).
+HALO_WEIGHT = 0.1
+#: β of eq. (F14): the line keeps (1 − β) λ_min across it; the halo carries the rest of λ_min, so the
+#: two keep Σ exactly. Chosen on the ladder (spec §4.10): over w ∈ {0.05 … 0.3} × β ∈ {0.5 … 0.9} the
+#: punctual distance case passes, and the punctual FLIP at 16 : 1 is least, along a ridge whose fourth
+#: moment across, 3 (1 + β² (1 − w)/w) λ_min², is 13–17 (w = 0.1: β = 0.65–0.7), on the reference's own
+#: rays (``footprint_models --halo``) and in the viewer alike; along it the viewer's studio relative L1 grows with w and β (share of mipmapped Δ's
+#: at 8 : 1, 2 × 2 lookups: 0.330 at (0.07, 0.6), 0.331 at (0.1, 0.65), 0.334 at (0.1, 0.7), against
+#: the issue's bar of a third), so (0.1, 0.65).
+LINE_NARROWING = 0.65
 
 _DISTRIBUTIONS = {"ashikhmin-shirley": d_ashikhmin_shirley, "ward": d_ward, "ggx": d_ggx}
 
@@ -136,36 +142,40 @@ def far_field_scale(distribution, params, rotation, sigma):
 
 
 @quiet
-def line_split(sigma, share=LINE_SHARE):
-    """The rest's covariance as two lines of the same mean, Σ± = Σ ± k S; spec eq. (F14).
+def halo_split(sigma, weight=HALO_WEIGHT, narrowing=LINE_NARROWING):
+    """The rest's covariance as a line and a halo of the same mean; spec eq. (F14).
 
-    Each line is a Gaussian whose long axis L is turned by ±δ from Σ's major axis v, with the
-    width ε = (1 − β) λ_min across it; the two average to Σ exactly for every β ∈ [0, 1]
-    (L cos²δ + ε sin²δ = λ_max, L sin²δ + ε cos²δ = λ_min). Their difference is the traceless
-    k (v uᵀ + u vᵀ), u ⊥ v, with k = ½ (L − ε) sin 2δ = √(β λ_min (λ_max − λ_min + β λ_min)), and
-    v uᵀ + u vᵀ = [[−2Σxy, Σxx − Σyy], [Σxx − Σyy, 2Σxy]] / (λ_max − λ_min): no angle is formed.
-    β = 0 gives Σ± = Σ; an isotropic Σ (λ_max = λ_min) takes v = x.
+    With u the minor axis of Σ (eigenvalue λ_min; the y axis where Σ is round),
+    Σ_line = Σ − β λ_min u uᵀ and Σ_halo = Σ + β λ_min (1 − w)/w u uᵀ: both keep Σ's major axis
+    and λ_max; across it the line is (1 − β) λ_min wide and the halo λ_min (1 + β (1 − w)/w), so the
+    mixture (1 − w) N(μ, Σ_line) + w N(μ, Σ_halo) has the rest's mean and covariance exactly and
+    a fourth moment across of 3 λ_min² (1 + β² (1 − w)/w) (a Gaussian's is 3 λ_min²).
+    u uᵀ = ½ (1 − a, 1 + a, −b) in (xx, yy, xy) with a = (Σxx − Σyy)/(λ_max − λ_min),
+    b = 2Σxy/(λ_max − λ_min): no angle is formed. β = 0 or Σ = 0 give Σ_line = Σ_halo = Σ.
 
     Parameters
     ----------
     sigma : (..., 3) float64, (Σxx, Σyy, Σxy), PSD (:func:`.moments.covariance`)
-    share : β in [0, 1]
+    weight : w in (0, 1), the halo's share of the rest's mass
+    narrowing : β in [0, 1]
 
     Returns
     -------
-    (Σ₊, Σ₋) : two (..., 3) float64, each PSD
+    (Σ_line, Σ_halo) : two (..., 3) float64, each PSD
     """
+    if not 0.0 < weight < 1.0 or not 0.0 <= narrowing <= 1.0:
+        raise ValueError(f"the halo needs 0 < w < 1 and 0 ≤ β ≤ 1, got w = {weight!r}, β = {narrowing!r}")
     sigma = as_real(sigma)
     sxx, syy, sxy = sigma[..., 0], sigma[..., 1], sigma[..., 2]
     spread = np.hypot(sxx - syy, 2.0 * sxy)                  # λ_max − λ_min
     minor = np.maximum(0.5 * (sxx + syy - spread), 0.0)      # λ_min
-    k = np.sqrt(share * minor * (spread + share * minor))
     round_ = spread <= 0.0
     safe = np.where(round_, 1.0, spread)
-    a = np.where(round_, 0.0, -2.0 * sxy / safe)
-    b = np.where(round_, 1.0, (sxx - syy) / safe)
-    return tuple(np.stack((sxx + sign * k * a, syy - sign * k * a, sxy + sign * k * b), axis=-1)
-                 for sign in (1.0, -1.0))
+    a = np.where(round_, 1.0, (sxx - syy) / safe)
+    b = np.where(round_, 0.0, 2.0 * sxy / safe)
+    across = 0.5 * np.stack((1.0 - a, 1.0 + a, -b), axis=-1)   # u uᵀ
+    k = (narrowing * minor)[..., None]
+    return sigma - k * across, sigma + k * ((1.0 - weight) / weight) * across
 
 
 @quiet
@@ -236,9 +246,10 @@ def warp_mass_ratio(mu, sigma, mode="linear", energy_conserving=False):
 
 @quiet
 def d_far_field_mixture(h, core_share, mu, sigma, distribution, params, rotation=0.0, mode="linear",
-                        energy_conserving=False, line_share=LINE_SHARE, mass_ratio=True):
-    """The two-part far field, eq. (F13)–(F15): c D(h) + (1 − c) m ½ (D_far(h; μ, Σ₊) + D_far(h; μ, Σ₋)),
-    m = :func:`warp_mass_ratio`.
+                        energy_conserving=False, halo_weight=HALO_WEIGHT, narrowing=LINE_NARROWING,
+                        mass_ratio=True):
+    """The two-part far field, eq. (F13)–(F15):
+    c D(h) + (1 − c) m ((1 − w) D_far(h; μ, Σ_line) + w D_far(h; μ, Σ_halo)), m = :func:`warp_mass_ratio`.
 
     The footprint's flat core (share c, |Δ| ≤ FLAT_DELTA) keeps the material's own lobe, undeformed
     (Δ = 0: the warp and the energy factor are the identity); the rest is the widened lobe of
@@ -251,20 +262,20 @@ def d_far_field_mixture(h, core_share, mu, sigma, distribution, params, rotation
     core_share : (...) float64 in [0, 1]
     mu, sigma : the rest's mean and covariance (:func:`.moments.footprint_statistics`)
     distribution, params, rotation, mode, energy_conserving : as :func:`d_far_field`
-    line_share : β of :func:`line_split` (0: the rest is one widened lobe, eq. (F9))
+    halo_weight, narrowing : w and β of :func:`halo_split` (β = 0: the rest is one widened lobe, eq. (F9))
     mass_ratio : scale the rest by :func:`warp_mass_ratio` (eq. (F15)); False only for studies of the
         model without it
 
     Returns
     -------
     (...) float64; c = 0 with β = 0 is :func:`d_far_field`, and c = 0 with Σ = 0 the per-texel model
-    (Σ± = 0 then).
+    (Σ_line = Σ_halo = 0 then).
     """
     _check(distribution)
     h, core_share = as_real(h, core_share)
-    plus, minus = line_split(sigma, line_share)
-    rest = 0.5 * (d_far_field(h, mu, plus, distribution, params, rotation, mode, energy_conserving)
-                  + d_far_field(h, mu, minus, distribution, params, rotation, mode, energy_conserving))
+    line, halo = halo_split(sigma, halo_weight, narrowing)
+    rest = ((1.0 - halo_weight) * d_far_field(h, mu, line, distribution, params, rotation, mode, energy_conserving)
+            + halo_weight * d_far_field(h, mu, halo, distribution, params, rotation, mode, energy_conserving))
     if mass_ratio:
         rest = rest * warp_mass_ratio(mu, sigma, mode, energy_conserving)
     if mode == "none":

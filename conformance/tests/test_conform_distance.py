@@ -1,10 +1,8 @@
 """The cases at a distance (issue 15 item 4; conformance/runner/distance.py): valid budgets whose
 boxes tile the image, stored footprint-average references made at their stated ray count, and
 discrimination: mipmapped Δ (what every engine does today) and the planted far field without
-its covariance fail every case, while the reference viewer's far field passes the studio case.
-It does not pass the punctual case yet; the strict expected failure below turns into an error
-the day it does, so the level can be claimed (move the cases up into conformance/cases/). GL
-tests need EGL (CI installs Mesa)."""
+its covariance fail every case, while the reference viewer's far field passes both. GL tests need
+EGL (CI installs Mesa)."""
 
 import json
 
@@ -17,20 +15,16 @@ from burnish.conformance.runner.references import is_current, load_reference, re
 
 CASES = load_distance_cases()
 
-#: Measured with the two-part far field (flat core + the rest as two widened lines, scaled by the smooth
-#: unwarp's mass ratio, spec §4.10 eq. (F11)–(F15)): boxes outside the budget, of 16, and the range of
-#: the box means' relative error (mipmapped Δ for comparison). The studio case passes (0 of 16, −20 % …
-#: +13 % within its Monte Carlo budget; mip: 16, −99 % … −40 %); the punctual one still fails where the
-#: light is seen in the lobe's tail (the left column, +23 % … +40 %, and two boxes beside it, +15 % and
-#: +30 %; without eq. (F15) −4 % … +43 %; with one rest lobe, before eq. (F14), −8 % … +82 %).
-#: On the reference's own rays (`python -m burnish.viewer.tradeoff.footprint_models --decompose`) the
-#: failure is the far field's model of Δ's distribution, not its warp: the footprint's own Δ through the
-#: far field's shift and eq. (F15) keep all 16 boxes within −6 % … 0 %, Δ drawn from the far field's
-#: lines through the exact warp fail the same 6; a Gaussian mixture of 24 parts (8 sectors × 3 bands of
-#: Δ, exact moments each) brings the 6 within −2 % … +8 % (spec §4.10).
-FAR_FIELD_NOT_YET = {
-    "minification-16to1-punctual": "far field: 6 of 16 boxes fail, −6 % … +40 % (mip: 15, −98 % … +78 %)",
-}
+#: Measured with the two-part far field (flat core + the rest as a line and a halo, scaled by the
+#: smooth unwarp's mass ratio, spec §4.10 eq. (F11)–(F15)): boxes outside the budget, of 16, and the
+#: range of the box means' relative error, mipmapped Δ for comparison. Studio: 0 of 16, −21 % … +13 %
+#: within its Monte Carlo budget (mip: 16, −99 % … −40 %). Punctual: 0 of 16, −7.5 % … +7.0 % (mip: 15,
+#: −98 % … +78 %); before the halo, with the rest as two lines turned about Σ's major axis, 6 of 16
+#: failed where the light is seen in the lobe's tail (the left column, +23 % … +40 %): a Gaussian across
+#: the scratches' line is too bright a little way out, where a footprint's Δ is peaked with heavy
+#: tails (`python -m burnish.viewer.tradeoff.footprint_models --decompose`: the footprint's own Δ
+#: through the far field's warp keeps all 16 boxes within −6 % … 0 %, so the error was the model of
+#: Δ's distribution, not the warp).
 
 
 def _render(case, scratch_filter, farfield_taps=1):
@@ -102,8 +96,7 @@ def test_far_field_without_covariance_fails_the_distance_case(case):
     assert not _judge(case, candidate_function(FARFIELD_WITHOUT_COVARIANCE)(case)).passed
 
 
-@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(strict=True, reason=FAR_FIELD_NOT_YET[c.id]))
-                                  if c.id in FAR_FIELD_NOT_YET else c for c in CASES], ids=lambda c: c.id)
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
 def test_viewer_far_field_passes_the_distance_case(case):
     """The viewer by the route (render_case: its default scratch filter, the far field)."""
     from burnish.conformance.runner.viewer import render_case
@@ -115,9 +108,9 @@ def test_viewer_far_field_passes_the_distance_case(case):
 def test_far_field_taps_bring_the_studio_case_closer_to_its_footprint_average():
     """The far field's 2 × 2 moment lookups (spec eq. (F10)) give the moments the pixel box's shape:
     against the stored footprint average of the 8 : 1 studio case, per-pixel relative L1 fell from
-    0.339 (one lookup) to 0.312 (measured on llvmpipe, viewer at the case's 512 samples). Both pass
-    the case (0.335 and 0.307 since eq. (F15)). 0.95 × keeps the order with room for another GL's
-    rounding and the viewer's noise."""
+    0.339 (one lookup) to 0.312 (measured on llvmpipe, viewer at the case's 512 samples); 0.335 and
+    0.307 since eq. (F15), 0.335 and 0.315 since the halo of eq. (F14). Both pass the case. 0.95 ×
+    keeps the order with room for another GL's rounding and the viewer's noise."""
     case = next(c for c in CASES if c.id == "minification-8to1-studio-env-only")
     reference = load_reference(case).radiance
     errors = {}
@@ -126,24 +119,3 @@ def test_far_field_taps_bring_the_studio_case_closer_to_its_footprint_average():
         assert _judge(case, image).passed, f"{taps} × {taps} taps"
         errors[taps] = float(np.abs(image - reference).sum() / np.abs(reference).sum())
     assert errors[2] <= 0.95 * errors[1], errors
-
-
-def test_far_field_box_means_of_the_punctual_case_stay_within_their_measured_reach():
-    """Until the punctual case passes, hold what the far field reaches there, so that a change to the
-    model cannot lose it unnoticed: with the rest as two lines (spec eq. (F14), LINE_SHARE 0.3) scaled
-    by the smooth unwarp's mass ratio (eq. (F15)) the box means are within −6 % … +40 % of the
-    footprint average (6 of 16 outside the case's 11 %: the left column, where the light is seen in the
-    lobe's tail, and two boxes beside its lower half); without eq. (F15) −4 % … +43 %; with one widened rest lobe −8 % … +82 %.
-    Bounds: |error| ≤ 0.45 (0.40 measured, room for another GL's rounding; one rest lobe fails it)
-    and at most 6 boxes outside the case's budget."""
-    case = next(c for c in CASES if c.id == "minification-16to1-punctual")
-    reference = load_reference(case).radiance
-    image = _render(case, "farfield")
-    errors = []
-    for region in case.tolerance["regions"]:
-        x0, y0, x1, y1 = region["box"]
-        errors.append(image[y0:y1, x0:x1].mean() / reference[y0:y1, x0:x1].mean() - 1.0)
-    errors = np.array(errors)
-    outside = int(np.sum(np.abs(errors) > case.tolerance["regions"][0]["mean"]["rel"]))
-    assert np.max(np.abs(errors)) <= 0.45, np.round(errors, 3)
-    assert outside <= 6, np.round(errors, 3)

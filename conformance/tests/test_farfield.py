@@ -17,9 +17,9 @@ import pytest
 
 from pathlib import Path
 
-from burnish.conformance.farfield import (FLAT_DELTA, LINE_SHARE, covariance, d_far_field, d_far_field_mixture,
-                                          delta_moments, far_field_lobe, footprint_statistics, line_split,
-                                          mixture_moments, moment_mip_chain, symmetric_eigen2,
+from burnish.conformance.farfield import (FLAT_DELTA, HALO_WEIGHT, LINE_NARROWING, covariance, d_far_field,
+                                          d_far_field_mixture, delta_moments, far_field_lobe, footprint_statistics,
+                                          halo_split, mixture_moments, moment_mip_chain, symmetric_eigen2,
                                           transform_mixture_moments, transform_moments, warp_mass_ratio)
 from burnish.conformance.model._common import rotate2
 from burnish.conformance.model.lookup import bilinear
@@ -346,35 +346,47 @@ def test_two_part_far_field_against_the_exact_expectation_over_a_half_flat_footp
     assert abs(got[peak] / want[peak] - 1.0) <= 0.05, f"peak {got[peak]:.3f} against {want[peak]:.3f}"
 
 
-def test_line_split_averages_to_sigma_and_keeps_each_line_psd():
-    """Eq. (F14): Σ± average to Σ exactly (so the rest keeps its second moments), each is PSD, and
-    each is a line: eigenvalues L = λ_max + λ_min − ε and ε = (1 − β) λ_min, its long axis turned by
-    ±δ from Σ's with cos 2δ = (λ_max − λ_min)/(L − ε). β = 0 and Σ = 0 give Σ± = Σ; a round Σ takes
-    its lines along the diagonals (S's axes on x)."""
+def test_halo_split_keeps_sigma_and_narrows_only_across_the_major_axis():
+    """Eq. (F14): (1 − w) Σ_line + w Σ_halo = Σ exactly (the rest keeps its second moments), both are
+    PSD and keep Σ's major axis and λ_max; across it the line has (1 − β) λ_min and the halo
+    λ_min (1 + β (1 − w)/w), so the mixture's fourth moment across is 3 λ_min² (1 + β² (1 − w)/w)
+    (checked by sampling it). β = 0 and Σ = 0 give Σ_line = Σ_halo = Σ; a round Σ narrows along y;
+    w outside (0, 1) and β outside [0, 1] are refused."""
     rng = np.random.default_rng(21)
     a = rng.normal(0.0, 0.2, (200, 2, 2))
     m = a @ np.swapaxes(a, 1, 2)
     sigma = np.stack((m[:, 0, 0], m[:, 1, 1], m[:, 0, 1]), -1)
     lam, vec = np.linalg.eigh(m)
-    for beta in (0.0, LINE_SHARE, 1.0):
-        plus, minus = line_split(sigma, beta)
-        np.testing.assert_allclose(0.5 * (plus + minus), sigma, rtol=0, atol=1e-15)
-        eps = (1.0 - beta) * lam[:, 0]
-        long = lam[:, 1] + lam[:, 0] - eps
-        for line, sign in ((plus, 1.0), (minus, -1.0)):
-            mat = np.stack((np.stack((line[:, 0], line[:, 2]), -1), np.stack((line[:, 2], line[:, 1]), -1)), -2)
-            got = np.linalg.eigvalsh(mat)
-            np.testing.assert_allclose(got[:, 0], eps, atol=1e-12)
-            np.testing.assert_allclose(got[:, 1], long, rtol=1e-12, atol=1e-14)
-            axis = np.linalg.eigh(mat)[1][:, :, 1]
-            cos2 = 2.0 * np.sum(axis * vec[:, :, 1], -1) ** 2 - 1.0        # cos 2δ from the axes
-            np.testing.assert_allclose(cos2, (lam[:, 1] - lam[:, 0]) / np.maximum(long - eps, 1e-300), atol=1e-9)
+    for weight, beta in ((HALO_WEIGHT, 0.0), (HALO_WEIGHT, LINE_NARROWING), (0.3, 1.0)):
+        line, halo = halo_split(sigma, weight, beta)
+        np.testing.assert_allclose((1.0 - weight) * line + weight * halo, sigma, rtol=0, atol=1e-15)
+        wide = lam[:, 0] * (1.0 + beta * (1.0 - weight) / weight)
+        for part, across in ((line, (1.0 - beta) * lam[:, 0]), (halo, wide)):
+            mat = np.stack((np.stack((part[:, 0], part[:, 2]), -1), np.stack((part[:, 2], part[:, 1]), -1)), -2)
+            # Σ's own axes diagonalize it: the major axis and λ_max stay, the minor variance moves.
+            turned = np.swapaxes(vec, 1, 2) @ mat @ vec
+            np.testing.assert_allclose(turned[:, 0, 1], 0.0, atol=1e-15)
+            np.testing.assert_allclose(turned[:, 0, 0], across, rtol=1e-12, atol=1e-15)
+            np.testing.assert_allclose(turned[:, 1, 1], lam[:, 1], rtol=1e-12, atol=1e-15)
         if beta == 0.0:
-            np.testing.assert_array_equal(plus, sigma)
-    np.testing.assert_array_equal(line_split(np.zeros(3)), (np.zeros(3), np.zeros(3)))
-    plus, minus = line_split(np.array([0.04, 0.04, 0.0]), 0.5)
-    np.testing.assert_allclose(plus, (0.04, 0.04, 0.02), atol=1e-17)
-    np.testing.assert_allclose(minus, (0.04, 0.04, -0.02), atol=1e-17)
+            np.testing.assert_array_equal(line, sigma)
+            np.testing.assert_array_equal(halo, sigma)
+    np.testing.assert_array_equal(halo_split(np.zeros(3)), (np.zeros(3), np.zeros(3)))
+    line, halo = halo_split(np.array([0.04, 0.04, 0.0]), 0.2, 0.5)
+    np.testing.assert_allclose(line, (0.04, 0.02, 0.0), atol=1e-17)
+    np.testing.assert_allclose(halo, (0.04, 0.12, 0.0), atol=1e-17)
+    # The mixture's moments across the major axis, by sampling it (x: the minor axis here).
+    lmin, weight, beta = 0.01, HALO_WEIGHT, LINE_NARROWING
+    line, halo = halo_split(np.array([lmin, 0.09, 0.0]), weight, beta)
+    n = 2_000_000
+    wide = rng.random(n) < weight
+    x = rng.standard_normal(n) * np.sqrt(np.where(wide, halo[0], line[0]))
+    np.testing.assert_allclose(np.mean(x * x), lmin, rtol=0.01)
+    kurtosis = np.mean(x ** 4) / lmin ** 2
+    np.testing.assert_allclose(kurtosis, 3.0 * (1.0 + beta * beta * (1.0 - weight) / weight), rtol=0.05)
+    for bad in ((0.0, 0.5), (1.0, 0.5), (0.1, -0.1), (0.1, 1.5)):
+        with pytest.raises(ValueError, match="halo"):
+            halo_split(sigma, *bad)
 
 
 def _footprint_points(image, bits, x0, y0, width, per_texel):
@@ -386,17 +398,22 @@ def _footprint_points(image, bits, x0, y0, width, per_texel):
     return scratch_delta(bilinear(image, np.stack((x, y), -1)), bits=bits).reshape(-1, 2)
 
 
-@pytest.mark.parametrize("texture, ratio", [("scratch-directional", 0.95), ("scratch-random", 1.0),
-                                            ("scratch-mixed", 1.0)])
-def test_two_lines_come_closer_than_one_lobe_over_real_footprints(texture, ratio):
-    """Six 24 × 24-texel footprints of a sample scratch map (2 × 2 bilinear points a texel), the
-    ladder's lobe (AS e = (1000, 200), smooth warp): the far field with the rest as two lines (eq.
-    (F14), β = LINE_SHARE) against the exact expectation (the mean of D' over the points), relative
-    L1 over the disk, against the same far field with one widened rest lobe (β = 0). Measured mean
-    0.186 → 0.163 on the directional map (pits within 30° ± 15°, the ladder's: 0.88 ×), 0.243 →
-    0.231 random (0.95 ×), 0.201 → 0.194 mixed (0.96 ×) (both with eq. (F15); without it 0.187 →
-    0.164, 0.245 → 0.233, 0.202 → 0.194). Bounds: 0.95 × on the directional map, where the fan of
-    lines is the point; no worse on the others."""
+#: Measured over the 30 footprints below (relative L1, one rest lobe → the line and halo; an earlier
+#: eq. (F14)'s two lines at β = 0.3 beside them, footprint_models.two_lines): directional 0.183 → 0.158
+#: (0.86 ×; lines 0.163), random 0.195 → 0.178 (0.91 ×; lines 0.186), mixed 0.292 → 0.250 (0.86 ×;
+#: lines 0.283), brushed 0.154 → 0.154 (1.00 ×: its scratches are parallel and long, so the rest has
+#: almost no minor variance to move). Bounds: about half the measured gain, and no worse on the brushed
+#: map (1 % for rounding of the means).
+HALO_GAIN = {"scratch-directional": 0.93, "scratch-random": 0.95, "scratch-mixed": 0.93, "scratch-brushed": 1.01}
+
+
+@pytest.mark.parametrize("texture", sorted(HALO_GAIN))
+def test_line_and_halo_come_closer_than_one_lobe_over_real_footprints(texture):
+    """Thirty 24 × 24-texel footprints of a sample scratch map (2 × 2 bilinear points a texel), the
+    ladder's lobe (AS e = (1000, 200), smooth warp): the far field with the rest as a line and a halo
+    (eq. (F14) at HALO_WEIGHT, LINE_NARROWING) against the exact expectation (the mean of D' over
+    the points), relative L1 over the disk, against the same far field with one widened rest lobe
+    (β = 0), both with eq. (F15). The bounds are in HALO_GAIN, with what was measured."""
     stored = read_png(TEXTURES / f"{texture}.png")
     bits = 16 if stored.dtype == np.uint16 else 8
     image = stored[..., :3].astype(np.float64)
@@ -407,17 +424,18 @@ def test_two_lines_come_closer_than_one_lobe_over_real_footprints(texture, ratio
     p = p[np.linalg.norm(p, axis=-1) < 0.95]
     h = np.column_stack((p, np.sqrt(1.0 - np.sum(p * p, 1))))
     rng = np.random.default_rng(3)
-    errors = {0.0: [], LINE_SHARE: []}
-    for _ in range(6):
+    errors = {0.0: [], LINE_NARROWING: []}
+    for _ in range(30):
         x0, y0 = rng.integers(0, image.shape[0], 2)
         points = _footprint_points(image, bits, x0, y0, 24, 2)
         exact = d_deformed(h[:, None, :], points[None], d, "smooth").mean(1)
         core, mu, sigma = footprint_statistics(mixture_moments(points).mean(0), np.zeros(2), 1.0)
         for beta in errors:
-            got = d_far_field_mixture(h, core, mu, sigma, "ashikhmin-shirley", params, 0.0, "smooth", line_share=beta)
+            got = d_far_field_mixture(h, core, mu, sigma, "ashikhmin-shirley", params, 0.0, "smooth",
+                                      halo_weight=HALO_WEIGHT, narrowing=beta)
             errors[beta].append(np.sum(np.abs(got - exact)) / np.sum(exact))
-    one, two = np.mean(errors[0.0]), np.mean(errors[LINE_SHARE])
-    assert two <= ratio * one, f"two lines {two:.4f}, one lobe {one:.4f}"
+    one, halo = np.mean(errors[0.0]), np.mean(errors[LINE_NARROWING])
+    assert halo <= HALO_GAIN[texture] * one, f"line and halo {halo:.4f}, one lobe {one:.4f}"
 
 
 def _lobe_mass(delta, d, half=0.08, n=801):

@@ -1,10 +1,10 @@
 // The far-field model of the scratch map (optional technique, spec §4.10): the footprint's Δ is
 // split into its flat core (share c, |Δ| ≤ 0.01) and the rest (μ, Σ); the core keeps the
-// material's lobe at Δ = 0, the rest is two lines Σ± of the same mean, each folded into a widened
-// lobe: E_Δ[D(T⁻¹(h; Δ))] ≈ c D(h) + (1 − c) m ½ Σ± D_{widened±}(T⁻¹(h; μ)), m the smooth
-// unwarp's mass ratio. The float64 twin is conformance/farfield (same names: covariance ↔
+// material's lobe at Δ = 0, the rest is a line and a halo of the same mean (weights 1 − w, w),
+// each folded into a widened lobe: E_Δ[D(T⁻¹(h; Δ))] ≈ c D(h) + (1 − c) m Σ w_i D_{widened i}(T⁻¹(h; μ)),
+// m the smooth unwarp's mass ratio. The float64 twin is conformance/farfield (same names: covariance ↔
 // scratchCovariance, footprint_statistics ↔ footprintStatistics, far_field_lobe ↔ farFieldLobe,
-// line_split ↔ lineSplit, warp_mass_ratio ↔ warpMassRatio, d_far_field ↔ D_FarField,
+// halo_split ↔ haloSplit, warp_mass_ratio ↔ warpMassRatio, d_far_field ↔ D_FarField,
 // d_far_field_mixture ↔ D_FarFieldMixture). No uniforms; compiled only with
 // USE_SCRATCH_FARFIELD, after lobe.glsl (SurfaceParams, D_Deformed, whose far-field form adds the
 // core, D_FarFieldCore).
@@ -99,33 +99,37 @@ void farFieldLobe(inout SurfaceParams s, vec3 sigma)
 #endif
 }
 
-// β of spec eq. (F14) (the model's LINE_SHARE): the share of the rest's minor variance λ_min that
-// the two lines' angle explains; the other 1 − β is their width. A scratch's Δ lies along its own
-// normal, so the rest is a fan of lines through the origin, not an ellipse (spec §4.10).
-const float LINE_SHARE = 0.3;
+// w and β of spec eq. (F14) (the model's HALO_WEIGHT, LINE_NARROWING, where their choice is
+// measured): the rest is mostly a line along Σ's major axis, (1 − β) λ_min wide, with a halo of
+// weight w that carries the rest of λ_min. Across the major axis a footprint's Δ is peaked with
+// heavy tails, not Gaussian (spec §4.10).
+const float HALO_WEIGHT = 0.1;
+const float LINE_NARROWING = 0.65;
 
-// The rest's covariance as two lines of the same mean, Σ± = Σ ± k S; spec eq. (F14) (the model's
-// line_split). k = √(β λ_min (λ_max − λ_min + β λ_min)), S = [[−2Σxy, Σxx − Σyy], [Σxx − Σyy, 2Σxy]]
-// / (λ_max − λ_min), with S's axes on x where Σ is round: no angle is formed. Σ± average to Σ.
-void lineSplit(vec3 sigma, out vec3 plus, out vec3 minus)
+// The rest's covariance as a line and a halo of the same mean, spec eq. (F14) (the model's
+// halo_split): Σ_line = Σ − β λ_min u uᵀ, Σ_halo = Σ + β λ_min (1 − w)/w u uᵀ, u the minor axis (y where
+// Σ is round), u uᵀ = ½ (1 − a, 1 + a, −b), a = (Σxx − Σyy)/(λ_max − λ_min), b = 2Σxy/(λ_max − λ_min):
+// no angle is formed. (1 − w) Σ_line + w Σ_halo = Σ.
+void haloSplit(vec3 sigma, out vec3 line, out vec3 halo)
 {
     float spread = length(vec2(sigma.x - sigma.y, 2.0 * sigma.z));   // λ_max − λ_min
     float minor = max(0.5 * (sigma.x + sigma.y - spread), 0.0);      // λ_min
-    float k = sqrt(LINE_SHARE * minor * (spread + LINE_SHARE * minor));
     bool isotropic = !(spread > 0.0);
-    float a = isotropic ? 0.0 : -2.0 * sigma.z / spread;
-    float b = isotropic ? 1.0 : (sigma.x - sigma.y) / spread;
-    vec3 step = k * vec3(a, -a, b);
-    plus = sigma + step;
-    minus = sigma - step;
+    float a = isotropic ? 1.0 : (sigma.x - sigma.y) / spread;
+    float b = isotropic ? 0.0 : 2.0 * sigma.z / spread;
+    vec3 across = 0.5 * vec3(1.0 - a, 1.0 + a, -b);
+    float k = LINE_NARROWING * minor;
+    line = sigma - k * across;
+    halo = sigma + (k * (1.0 - HALO_WEIGHT) / HALO_WEIGHT) * across;
 }
 
-// One lobe as both lines (the per-texel model, and eq. (F9) alone): ½ g D + ½ g D = g D exactly.
-void singleLine(inout SurfaceParams s, float scale)
+// One lobe as both parts of the rest (the per-texel model, and eq. (F9) alone):
+// (1 − w) g D + w g D = g D exactly.
+void singleRestLobe(inout SurfaceParams s, float scale)
 {
-    s.lineAlpha = s.alpha.xyxy;
-    s.lineAnisotropy = s.anisotropy.xyxy;
-    s.lineScale = vec2(0.5 * scale);
+    s.restAlpha = s.alpha.xyxy;
+    s.restAnisotropy = s.anisotropy.xyxy;
+    s.restScale = scale * vec2(1.0 - HALO_WEIGHT, HALO_WEIGHT);
 }
 
 // Spec eq. (F12): a rest mass below this holds no point of the footprint (filtering masses of
@@ -177,7 +181,8 @@ float warpMassRatio(vec2 mu, vec3 sigma)
 }
 
 // The two-part far field written into s (spec eq. (F13)–(F15)): the core keeps the material's
-// lobe, undeformed; the rest is two widened lines at μ, each with ½ (1 − c) m of the mass, and the
+// lobe, undeformed; the rest is a widened line and halo at μ, with (1 − w) and w of (1 − c) m of the
+// mass, and the
 // whole rest widened as one lobe stays in s.alpha, s.anisotropy for the sampler and GGX's V.
 void farFieldMixture(inout SurfaceParams s, FootprintStatistics f)
 {
@@ -186,17 +191,18 @@ void farFieldMixture(inout SurfaceParams s, FootprintStatistics f)
     s.coreAnisotropy = s.anisotropy;
     s.delta = clampDelta(f.mu);
     float rest = (1.0 - f.coreShare) * warpMassRatio(f.mu, f.sigma);   // m = 1 where Σ = 0
-    // Σ = 0 leaves the lobe as it is (eq. (F7): φ = 0, P' = P, g = 1; Σ± = 0): skipped where magnified.
-    singleLine(s, rest);
+    // Σ = 0 leaves the lobe as it is (eq. (F7): φ = 0, P' = P, g = 1; Σ_line = Σ_halo = 0): skipped
+    // where magnified.
+    singleRestLobe(s, rest);
     if (f.sigma != vec3(0.0)) {
-        vec3 plus, minus;
-        lineSplit(f.sigma, plus, minus);
+        vec3 line, halo;
+        haloSplit(f.sigma, line, halo);
         SurfaceParams a = s, b = s;
-        farFieldLobe(a, plus);
-        farFieldLobe(b, minus);
-        s.lineAlpha = vec4(a.alpha, b.alpha);
-        s.lineAnisotropy = vec4(a.anisotropy, b.anisotropy);
-        s.lineScale = 0.5 * rest * vec2(a.farFieldScale, b.farFieldScale);
+        farFieldLobe(a, line);
+        farFieldLobe(b, halo);
+        s.restAlpha = vec4(a.alpha, b.alpha);
+        s.restAnisotropy = vec4(a.anisotropy, b.anisotropy);
+        s.restScale = rest * vec2((1.0 - HALO_WEIGHT) * a.farFieldScale, HALO_WEIGHT * b.farFieldScale);
         farFieldLobe(s, f.sigma);
     }
 }
@@ -213,7 +219,7 @@ float D_FarFieldMixture(vec3 h, SurfaceParams s, FootprintStatistics f)
 float D_FarField(vec3 h, SurfaceParams s, vec3 sigma)
 {
     farFieldLobe(s, sigma);
-    singleLine(s, s.farFieldScale);
+    singleRestLobe(s, s.farFieldScale);
     s.coreShare = 0.0;
     return D_Deformed(h, s);
 }

@@ -31,15 +31,15 @@ struct SurfaceParams {
 #endif
 #if defined(USE_SCRATCH_FARFIELD)
     // The two-part far field (farfield.glsl, spec eq. (F12)–(F15)); per texel: share 0 and both
-    // lines the material's own lobe at scale ½. alpha and anisotropy hold the whole rest as one
+    // parts of the rest the material's own lobe, at scales 1 − w and w. alpha and anisotropy hold the whole rest as one
     // widened lobe (eq. (F9)): the environment sampler's proposal and GGX's V.
     float farFieldScale; // the mass scale g of that one widened lobe, eq. (F8)
     float coreShare;     // c, the share of the footprint's flat core
     vec2 coreAlpha;      // the material's own widths and rotation, which the core keeps
     vec2 coreAnisotropy;
-    vec4 lineAlpha;      // the rest's two lines, eq. (F14): widths of Σ₊ (xy) and Σ₋ (zw)
-    vec4 lineAnisotropy; // and their rotations (cos θ', sin θ')
-    vec2 lineScale;      // ½ (1 − c) m × each line's mass scale g (m: eq. (F15))
+    vec4 restAlpha;      // the rest's line and halo, eq. (F14): widths of Σ_line (xy) and Σ_halo (zw)
+    vec4 restAnisotropy; // and their rotations (cos θ', sin θ')
+    vec2 restScale;      // (1 − c) m × (1 − w, w) × each part's mass scale g (m: eq. (F15))
 #endif
 };
 
@@ -93,27 +93,29 @@ float D_FarFieldCore(vec3 h, SurfaceParams s)
 #endif
 
 #if defined(USE_SCRATCH_FARFIELD) && (defined(DEFORMATION_LINEAR) || defined(DEFORMATION_SMOOTH))
-// The rest's two lines at one unwarped disk point (spec eq. (F14)): ½ (1 − c)(g₊ D₊ + g₋ D₋). The
-// rotations keep |p|, so Ashikhmin–Shirley's log1pRatio(|p|², z²) is shared (one log, two exp).
-float D_Lines(vec2 p, float z2, SurfaceParams s)
+// The rest's line and halo at one unwarped disk point (spec eq. (F14)):
+// (1 − c) m ((1 − w) g_line D_line + w g_halo D_halo). The rotations keep |p|, so
+// Ashikhmin–Shirley's log1pRatio(|p|², z²) is shared (one log, two exp).
+float D_Rest(vec2 p, float z2, SurfaceParams s)
 {
-    vec2 a = unrotate2(p, s.lineAnisotropy.xy);
-    vec2 b = unrotate2(p, s.lineAnisotropy.zw);
+    vec2 a = unrotate2(p, s.restAnisotropy.xy);
+    vec2 b = unrotate2(p, s.restAnisotropy.zw);
 #if defined(DISTRIBUTION_ASHIKHMIN_SHIRLEY)
     if (!(z2 > 0.0)) return 0.0;
     float l = 0.5 * log1pRatio(dot(p, p), z2);
-    vec2 ea = s.lineAlpha.xy, eb = s.lineAlpha.zw;
-    return INV_TWO_PI * (s.lineScale.x * sqrt((ea.x + 1.0) * (ea.y + 1.0)) * exp(dot(ea, a * a) * l)
-                         + s.lineScale.y * sqrt((eb.x + 1.0) * (eb.y + 1.0)) * exp(dot(eb, b * b) * l));
+    vec2 ea = s.restAlpha.xy, eb = s.restAlpha.zw;
+    return INV_TWO_PI * (s.restScale.x * sqrt((ea.x + 1.0) * (ea.y + 1.0)) * exp(dot(ea, a * a) * l)
+                         + s.restScale.y * sqrt((eb.x + 1.0) * (eb.y + 1.0)) * exp(dot(eb, b * b) * l));
 #else
-    return s.lineScale.x * D_Distribution(a, z2, s.lineAlpha.xy) + s.lineScale.y * D_Distribution(b, z2, s.lineAlpha.zw);
+    return s.restScale.x * D_Distribution(a, z2, s.restAlpha.xy)
+           + s.restScale.y * D_Distribution(b, z2, s.restAlpha.zw);
 #endif
 }
 #endif
 
 // D'(h) of the compiled technique: D(R(−θ) U(p')) (× the energy factor); spec eq. (29)–(31).
-// The far field is its flat core and the rest's two lines, both shifted by the one μ:
-// c D'_core + (1 − c) m ½ (g₊ D'₊ + g₋ D'₋), spec eq. (F13)–(F15).
+// The far field is its flat core and the rest's line and halo, both shifted by the one μ:
+// c D'_core + (1 − c) m ((1 − w) g_line D'_line + w g_halo D'_halo), spec eq. (F13)–(F15).
 float D_Deformed(vec3 h, SurfaceParams s)
 {
     if (!(h.z > 0.0)) return 0.0;
@@ -122,7 +124,7 @@ float D_Deformed(vec3 h, SurfaceParams s)
 #elif defined(MATERIAL_SCRATCHED_ANISOTROPY) && (defined(DEFORMATION_LINEAR) || defined(DEFORMATION_SMOOTH))
     vec3 pz = unwarp(h, s.delta);
 #if defined(USE_SCRATCH_FARFIELD)
-    float d = D_Lines(pz.xy, pz.z, s);
+    float d = D_Rest(pz.xy, pz.z, s);
 #else
     float d = D_Distribution(unrotate2(pz.xy, s.anisotropy), pz.z, s.alpha);
 #endif

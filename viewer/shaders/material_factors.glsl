@@ -82,9 +82,10 @@ MaterialInputs composeMaterial(vec4 baseColor, float metallic, float roughness, 
     m.surface.coreShare = 0.0;       // ... and adds the footprint's flat core
     m.surface.coreAlpha = m.surface.alpha;
     m.surface.coreAnisotropy = m.surface.anisotropy;
-    m.surface.lineAlpha = m.surface.alpha.xyxy;             // both lines the one lobe: ½ D + ½ D = D
-    m.surface.lineAnisotropy = m.surface.anisotropy.xyxy;
-    m.surface.lineScale = vec2(0.5);
+    // Both parts of the rest the one lobe, ½ D + ½ D = D (farfield.glsl gives them their weights).
+    m.surface.restAlpha = m.surface.alpha.xyxy;
+    m.surface.restAnisotropy = m.surface.anisotropy.xyxy;
+    m.surface.restScale = vec2(0.5);
 #endif
 #if defined(TECHNIQUE_NORMAL_MAP)
     m.surface.tilt = tiltedFrame(m.surface.delta);

@@ -256,12 +256,12 @@ def test_farfield_glsl_matches_model_on_probes(ctx, programs, distribution, mode
                          ids=["linear", "smooth", "smooth-ec"])
 def test_farfield_mixture_glsl_matches_model_on_probes(ctx, programs, distribution, mode, ec):
     """footprintStatistics and D_FarFieldMixture of farfield.glsl (spec eq. (F12)–(F15): the core, the
-    rest's two lines and, under the smooth unwarp without the energy factor, its mass ratio) against
-    the float64 model (transform_mixture_moments, footprint_statistics, d_far_field_mixture at
-    LINE_SHARE): the
-    footprint's moments of random half-flat Δ sets, random blends (0 and 1 among them), texture
-    rotations and mirrors. Bound: 2e-3 relative on D plus 1e-5 of the probes' peak (float32
-    moments: Σ = m₂/m − μ² loses ~1e-7 absolute, on precisions up to 2e3), 1e-5 on c, μ, Σ."""
+    rest's line and halo and, under the smooth unwarp without the energy factor, its mass ratio)
+    against the float64 model (transform_mixture_moments, footprint_statistics, d_far_field_mixture at
+    HALO_WEIGHT, LINE_NARROWING): the footprint's moments of random half-flat Δ sets, random blends
+    (0 and 1 among them), texture rotations and mirrors. Bound: 2e-3 relative on D plus 1e-5 of the
+    probes' peak (float32 moments: Σ = m₂/m − μ² loses ~1e-7 absolute, on precisions up to 2e3), 1e-5
+    on c, μ, Σ."""
     from burnish.conformance.farfield import d_far_field_mixture, footprint_statistics, transform_mixture_moments
 
     rng = np.random.default_rng(12)

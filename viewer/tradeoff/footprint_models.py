@@ -16,8 +16,12 @@ Models:
 
 - ``mean Δ``: the lobe at the footprint's exact mean Δ, Σ = 0: the best that mipmapping Δ can do,
   and the baseline the shares are taken against;
-- ``far field β``: the two-part far field of eq. (F13)–(F15) with the lines' share β of eq. (F14)
-  (β = 0: one widened rest lobe), the mass ratio of eq. (F15) unless ``--no-mass-ratio``;
+- ``far field w … β …``: the two-part far field of eq. (F13)–(F15), its rest a line and a halo of
+  weight w and narrowing β (eq. (F14); β = 0: one widened rest lobe), the mass ratio of eq. (F15)
+  unless ``--no-mass-ratio``;
+- ``two lines β``: the far field with the rest split as in an earlier eq. (F14) (two lines of the
+  same mean turned ±δ about Σ's major axis, β the share of λ_min their angle explains; kept here
+  to compare);
 - ``N parts (S × B)`` (``--partitions``): the rest split into S sectors of Δ's direction × B bands of
   |Δ|, each part a widened lobe with its own exact moments (a finer Gaussian mixture of the same
   rays, which tends to the truth as the parts shrink).
@@ -55,11 +59,13 @@ import numpy as np
 
 EPILOG = """\
 examples:
-  python -m burnish.viewer.tradeoff.footprint_models                       levels 3, 4, 5 at 48², beta 0 and 0.3
-  python -m burnish.viewer.tradeoff.footprint_models --line-share 0,0.3,0.6 --no-mass-ratio
+  python -m burnish.viewer.tradeoff.footprint_models                       levels 3, 4, 5 at 48²: one rest lobe,
+                                                                           the line and halo, the two lines
+  python -m burnish.viewer.tradeoff.footprint_models --halo 0.1:0.6,0.1:0.7,0.2:0.8 --line-share none
+  python -m burnish.viewer.tradeoff.footprint_models --line-share 0.3,0.6 --no-mass-ratio
   python -m burnish.viewer.tradeoff.footprint_models --levels 3 --size 16 --rays 8 --out out/fm-quick
   python -m burnish.viewer.tradeoff.footprint_models --distance --levels none
-  python -m burnish.viewer.tradeoff.footprint_models --decompose --levels none --line-share 0.3
+  python -m burnish.viewer.tradeoff.footprint_models --decompose --levels none
   python -m burnish.viewer.tradeoff.footprint_models --partitions 1x1,2x2 --line-share 0.3
   python -m burnish.viewer.tradeoff.footprint_models --studio-lights 1024 --levels 3 --partitions 2x2
 """
@@ -217,10 +223,44 @@ def footprint_statistics(records: Records):
     return core, mu, sigma, mean_delta
 
 
-def model_image(records: Records, model: str, line_share: float = 0.0, mass_ratio: bool = True,
-                statistics=None) -> np.ndarray:
-    """The image of ``model`` ("mean-delta" or "far-field") from the records' rays."""
-    from burnish.conformance.farfield import d_far_field_mixture
+def two_lines(sigma, share: float):
+    """An earlier eq. (F14), kept to compare: the rest's covariance as two lines of the same mean,
+    Σ± = Σ ± k S, each turned by ±δ about Σ's major axis with the width (1 − β) λ_min across it;
+    k = √(β λ_min (λ_max − λ_min + β λ_min)), S = [[−2Σxy, Σxx − Σyy], [Σxx − Σyy, 2Σxy]] /
+    (λ_max − λ_min) (x where Σ is round). ½ (Σ₊ + Σ₋) = Σ."""
+    sigma = np.asarray(sigma, dtype=np.float64)
+    sxx, syy, sxy = sigma[..., 0], sigma[..., 1], sigma[..., 2]
+    spread = np.hypot(sxx - syy, 2.0 * sxy)
+    minor = np.maximum(0.5 * (sxx + syy - spread), 0.0)
+    k = np.sqrt(share * minor * (spread + share * minor))
+    round_ = spread <= 0.0
+    safe = np.where(round_, 1.0, spread)
+    a = np.where(round_, 0.0, -2.0 * sxy / safe)
+    b = np.where(round_, 1.0, (sxx - syy) / safe)
+    return tuple(np.stack((sxx + sign * k * a, syy - sign * k * a, sxy + sign * k * b), axis=-1)
+                 for sign in (1.0, -1.0))
+
+
+def _two_lines_mixture(h, core, mu, sigma, share, records, rays, mass_ratio):
+    """The far field of eq. (F13), (F15) with the rest as :func:`two_lines` (equal weights)."""
+    from burnish.conformance.farfield import d_far_field, d_far_field_mixture, warp_mass_ratio
+
+    name, mode, ec = records["distribution"], records["deformation"], records["energy_conserving"]
+    params, rotation = records["params"][rays], records["rotation"][rays]
+    plus, minus = two_lines(sigma, share)
+    rest = 0.5 * (d_far_field(h, mu, plus, name, params, rotation, mode, ec)
+                  + d_far_field(h, mu, minus, name, params, rotation, mode, ec))
+    if mass_ratio:
+        rest = rest * warp_mass_ratio(mu, sigma, mode, ec)
+    flat = d_far_field_mixture(h, np.ones(len(h)), mu, sigma, name, params, rotation, mode, ec)
+    return core * flat + (1.0 - core) * rest
+
+
+def model_image(records: Records, model: str, shape=None, mass_ratio: bool = True, statistics=None) -> np.ndarray:
+    """The image of ``model`` from the records' rays: "mean-delta"; "far-field" with ``shape`` = (w, β)
+    of eq. (F14) (default the model's HALO_WEIGHT, LINE_NARROWING); "two-lines" with ``shape`` = β of
+    :func:`two_lines`."""
+    from burnish.conformance.farfield import HALO_WEIGHT, LINE_NARROWING, d_far_field_mixture
 
     core, mu, sigma, mean_delta = statistics if statistics is not None else footprint_statistics(records)
     pixel, h = records["pixel"], records["h"]
@@ -233,10 +273,13 @@ def model_image(records: Records, model: str, line_share: float = 0.0, mass_rati
             d[part] = d_far_field_mixture(h[part], np.zeros(len(p)), mean_delta[p], np.zeros((len(p), 3)), name,
                                           params, rotation, mode, ec)
         elif model == "far-field":
+            weight, narrowing = shape if shape is not None else (HALO_WEIGHT, LINE_NARROWING)
             d[part] = d_far_field_mixture(h[part], core[p], mu[p], sigma[p], name, params, rotation, mode, ec,
-                                          line_share=line_share, mass_ratio=mass_ratio)
+                                          halo_weight=weight, narrowing=narrowing, mass_ratio=mass_ratio)
+        elif model == "two-lines":
+            d[part] = _two_lines_mixture(h[part], core[p], mu[p], sigma[p], shape, records, part, mass_ratio)
         else:
-            raise ValueError(f"model {model!r} is not one of ('mean-delta', 'far-field')")
+            raise ValueError(f"model {model!r} is not one of ('mean-delta', 'far-field', 'two-lines')")
     return pixel_means(records, records["factor"] * d[:, None])
 
 
@@ -290,23 +333,25 @@ def shift_image(records: Records, statistics=None) -> np.ndarray:
     return pixel_means(records, records["factor"] * np.where(flat, _core_lobe(records), rest)[:, None])
 
 
-def sampled_model_image(records: Records, line_share: float, statistics=None, draws: int = 4,
+def sampled_model_image(records: Records, shape=None, statistics=None, draws: int = 4,
                         seed: int = 20261218) -> np.ndarray:
     """Δ drawn from the far field's model of each footprint (eq. (F12)–(F14): Δ = 0 with probability c,
-    else one of the two lines N(μ, Σ±) at even odds; clamped to |Δ| ≤ 0.99 as eq. (22)), ``draws`` per
+    else the line N(μ, Σ_line) or, with probability w, the halo N(μ, Σ_halo); ``shape`` = (w, β),
+    default the model's; clamped to |Δ| ≤ 0.99 as eq. (22)), ``draws`` per
     ray, through the exact warp D(T⁻¹(h; Δ)). This image differs from the truth by the model of Δ's
     distribution alone (and Monte Carlo noise), and from the far field's by its approximation of the
     warp."""
-    from burnish.conformance.farfield import line_split
+    from burnish.conformance.farfield import HALO_WEIGHT, LINE_NARROWING, halo_split
     from burnish.conformance.model.warp import d_deformed
 
     core, mu, sigma, _ = statistics if statistics is not None else footprint_statistics(records)
     pixel, h = records["pixel"], records["h"]
     rng = np.random.default_rng(seed)
-    plus, minus = line_split(sigma, line_share)
+    weight, narrowing = shape if shape is not None else (HALO_WEIGHT, LINE_NARROWING)
+    line, halo = halo_split(sigma, weight, narrowing)
     total = np.zeros(len(h))
     for _ in range(draws):
-        cov = np.where((rng.random(len(h)) < 0.5)[:, None], plus[pixel], minus[pixel])
+        cov = np.where((rng.random(len(h)) < weight)[:, None], halo[pixel], line[pixel])
         a, b, c = cov[:, 0], cov[:, 1], cov[:, 2]
         l11 = np.sqrt(np.maximum(a, 0.0))
         l21 = np.where(l11 > 0.0, c / np.where(l11 > 0.0, l11, 1.0), 0.0)
@@ -357,7 +402,7 @@ def partition_image(records: Records, sectors: int, bands: int, axis: float = 0.
         sigma = covariance(first, second)
         lobe = _chunked(lambda s: d_far_field_mixture(
             h[s], np.zeros(len(h[s])), first[pixel[s]], sigma[pixel[s]], records["distribution"], records["params"][s],
-            records["rotation"][s], records["deformation"], records["energy_conserving"], line_share=0.0), len(h))
+            records["rotation"][s], records["deformation"], records["energy_conserving"], narrowing=0.0), len(h))
         value += (mass / count)[pixel] * lobe
     return pixel_means(records, records["factor"] * value[:, None])
 
@@ -413,8 +458,14 @@ def _cached_record(out: Path, label: str, scene, camera, size: int, rays: int, l
     return records
 
 
-def _models(line_shares):
-    return [("mean Δ", "mean-delta", 0.0)] + [(f"far field β {b:g}", "far-field", b) for b in line_shares]
+def _halo_label(shape) -> str:
+    return f"far field w {shape[0]:g} β {shape[1]:g}"
+
+
+def _models(halos, line_shares):
+    """(label, model, shape) of the mean Δ, each far field (w, β) and each of the two lines β."""
+    return ([("mean Δ", "mean-delta", None)] + [(_halo_label(s), "far-field", s) for s in halos]
+            + [(f"two lines β {b:g}", "two-lines", b) for b in line_shares])
 
 
 def studio_stand_in(lights: int):
@@ -428,7 +479,7 @@ def studio_stand_in(lights: int):
     return scene
 
 
-def study_levels(levels, size: int, rays: int | None, line_shares, mass_ratio: bool, out: Path,
+def study_levels(levels, size: int, rays: int | None, halos, line_shares, mass_ratio: bool, out: Path,
                  partitions=(), axis: float = 0.0, lights: int | None = None) -> list[dict]:
     """FLIP and relative L1 of each model at each level of the ladder, and shares of mean Δ's; under its
     punctual light, or with ``lights`` under that many lights standing in for the studio map
@@ -448,8 +499,8 @@ def study_levels(levels, size: int, rays: int | None, line_shares, mass_ratio: b
         records = _cached_record(out, f"{prefix}{level}", scene, camera, size, n, lights)
         statistics = footprint_statistics(records)
         errors = {}
-        for label, model, beta in _models(line_shares):
-            image = model_image(records, model, beta, mass_ratio, statistics)
+        for label, model, shape in _models(halos, line_shares):
+            image = model_image(records, model, shape, mass_ratio, statistics)
             errors[label] = M.image_errors(records["truth"], image)
         for sectors, bands in partitions:
             image = partition_image(records, sectors, bands, axis)
@@ -490,34 +541,34 @@ def _distance_records(out: Path):
     return case, _cached_record(out, case.id, scene, camera, width, case.data["footprint"]["referenceSupersample"])
 
 
-def study_distance(line_shares, mass_ratio: bool, out: Path) -> dict:
+def study_distance(halos, line_shares, mass_ratio: bool, out: Path) -> dict:
     """Box means of each model on the punctual distance case against the case's budget."""
     case, records = _distance_records(out)
     statistics = footprint_statistics(records)
     truth = records["truth"]
     result = {"case": case.id, "models": {}}
-    for label, model, beta in _models(line_shares)[1:]:
-        image = model_image(records, model, beta, mass_ratio, statistics)
+    for label, model, shape in _models(halos, line_shares)[1:]:
+        image = model_image(records, model, shape, mass_ratio, statistics)
         result["models"][label] = _box_errors(case.tolerance["regions"], truth, image)
     return result
 
 
-def decomposition(records: Records, regions, line_share: float, partitions, axis: float = 0.0) -> dict:
+def decomposition(records: Records, regions, shape, partitions, axis: float = 0.0) -> dict:
     """Where the far field's error on ``records`` comes from, box by box (``regions``: a case's
     tolerance regions, each with a ``box`` and a ``mean.rel`` budget): the far field's box means; with
     each ray's Δ exchanged within its pixel (:func:`shuffled_image`); with the footprint's own Δ through
     the far field's warp (:func:`shift_image`); with Δ drawn from its
     model through the exact warp (:func:`sampled_model_image`); and, on the boxes the far field fails
     only, with the rest partitioned into finer Gaussian mixtures (:func:`partition_image`,
-    ``partitions`` a list of (sectors, bands)). Returns {"models": {label: boxes}}, a box's error None
-    where it was not judged."""
+    ``partitions`` a list of (sectors, bands)); ``shape`` = (w, β) of the far field's eq. (F14).
+    Returns {"models": {label: boxes}}, a box's error None where it was not judged."""
     statistics = footprint_statistics(records)
     truth = records["truth"]
-    far = f"far field β {line_share:g}"
-    models = {far: model_image(records, "far-field", line_share, statistics=statistics),
+    far = _halo_label(shape)
+    models = {far: model_image(records, "far-field", shape, statistics=statistics),
               "own Δ, shuffled in its pixel": shuffled_image(records),
               "own Δ, far field's warp": shift_image(records, statistics),
-              f"model Δ (β {line_share:g}), exact warp": sampled_model_image(records, line_share, statistics)}
+              "model Δ, exact warp": sampled_model_image(records, shape, statistics)}
     result = {"models": {k: _box_errors(regions, truth, v) for k, v in models.items()}}
     failing = {i for i, b in enumerate(result["models"][far]) if b["outside"]}
     if failing and partitions:
@@ -531,10 +582,10 @@ def decomposition(records: Records, regions, line_share: float, partitions, axis
     return result
 
 
-def study_decomposition(line_share: float, partitions, out: Path, axis: float = 0.0) -> dict:
+def study_decomposition(shape, partitions, out: Path, axis: float = 0.0) -> dict:
     """:func:`decomposition` on the punctual distance case (its records cached in ``out``)."""
     case, records = _distance_records(out)
-    return {"case": case.id, **decomposition(records, case.tolerance["regions"], line_share, partitions, axis)}
+    return {"case": case.id, **decomposition(records, case.tolerance["regions"], shape, partitions, axis)}
 
 
 def _print_levels(rows, scene: str = "punctual") -> None:
@@ -563,12 +614,24 @@ def _print_distance(result) -> None:
 
 
 def _floats(text: str) -> list[float]:
+    if text == "none":
+        return []
     try:
         values = [float(x) for x in text.split(",") if x.strip()]
     except ValueError as error:
         raise argparse.ArgumentTypeError(f"not a comma-separated list of numbers: {text!r}") from error
     if not values or any(not 0.0 <= v <= 1.0 for v in values):
         raise argparse.ArgumentTypeError(f"line shares are numbers in [0, 1], got {text!r}")
+    return values
+
+
+def _halos(text: str) -> list[tuple[float, float]]:
+    try:
+        values = [tuple(float(v) for v in x.split(":")) for x in text.split(",") if x.strip()]
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(f"not a comma-separated list of W:B: {text!r}") from error
+    if not values or any(len(v) != 2 or not 0.0 < v[0] < 1.0 or not 0.0 <= v[1] <= 1.0 for v in values):
+        raise argparse.ArgumentTypeError(f"halos are W:B with 0 < W < 1 and 0 ≤ B ≤ 1, got {text!r}")
     return values
 
 
@@ -597,7 +660,7 @@ def _levels(text: str) -> list[int]:
 
 
 def main(argv=None) -> int:
-    from burnish.conformance.farfield import LINE_SHARE
+    from burnish.conformance.farfield import HALO_WEIGHT, LINE_NARROWING
 
     parser = argparse.ArgumentParser(
         prog="python -m burnish.viewer.tradeoff.footprint_models", description=__doc__.split("\n\n")[0],
@@ -614,8 +677,14 @@ def main(argv=None) -> int:
                              "fewer lights")
     parser.add_argument("--rays", type=int, default=None, metavar="N",
                         help="N × N rays per pixel (default: the study's, 2·max(8, texels per pixel))")
-    parser.add_argument("--line-share", type=_floats, default=[0.0, LINE_SHARE], metavar="B,C",
-                        help=f"the far field's β values (eq. (F14); default 0,{LINE_SHARE:g})")
+    parser.add_argument("--halo", type=_halos, default=[(HALO_WEIGHT, 0.0), (HALO_WEIGHT, LINE_NARROWING)],
+                        metavar="W:B,…",
+                        help="the far field's line and halo, weight W and narrowing B of eq. (F14) (B = 0: one rest "
+                             f"lobe; default {HALO_WEIGHT:g}:0,{HALO_WEIGHT:g}:{LINE_NARROWING:g}, the model's last; "
+                             "--decompose takes the last)")
+    parser.add_argument("--line-share", type=_floats, default=[0.3], metavar="B,C",
+                        help="the rest as an earlier eq. (F14)'s two lines at these β, to compare (default 0.3; "
+                             "'none')")
     parser.add_argument("--no-mass-ratio", action="store_true", help="the far field without eq. (F15)")
     parser.add_argument("--distance", action="store_true", help=f"also judge {DISTANCE_CASE} by its box means")
     parser.add_argument("--decompose", type=_partitions, nargs="?", const=DEFAULT_PARTITIONS, default=None,
@@ -649,26 +718,26 @@ def main(argv=None) -> int:
     if not math.isfinite(args.partition_axis):
         parser.error(f"--partition-axis must be a finite angle, got {args.partition_axis}")
     mass_ratio = not args.no_mass_ratio
-    report = {"line_shares": args.line_share, "mass_ratio": mass_ratio}
+    report = {"halos": args.halo, "line_shares": args.line_share, "mass_ratio": mass_ratio}
     if args.decompose is not None or args.partitions:
         report["partition_axis_degrees"] = args.partition_axis
     if args.studio_lights is not None:
         report["studio_lights"] = args.studio_lights
     if args.levels:
         try:
-            report["levels"] = study_levels(args.levels, args.size, args.rays, args.line_share, mass_ratio, args.out,
-                                            args.partitions, math.radians(args.partition_axis),
+            report["levels"] = study_levels(args.levels, args.size, args.rays, args.halo, args.line_share, mass_ratio,
+                                            args.out, args.partitions, math.radians(args.partition_axis),
                                             args.studio_lights)
         except ValueError as error:
             parser.error(str(error))
         _print_levels(report["levels"], "punctual" if args.studio_lights is None else
                       f"studio as {args.studio_lights} lights")
     if args.distance:
-        report["distance"] = study_distance(args.line_share, mass_ratio, args.out)
+        report["distance"] = study_distance(args.halo, args.line_share, mass_ratio, args.out)
         _print_distance(report["distance"])
     if args.decompose is not None:
-        beta = args.line_share[-1]
-        report["decomposition"] = study_decomposition(beta, args.decompose, args.out, math.radians(args.partition_axis))
+        report["decomposition"] = study_decomposition(args.halo[-1], args.decompose, args.out,
+                                                      math.radians(args.partition_axis))
         _print_distance(report["decomposition"])
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "footprint-models.json").write_text(json.dumps(report, indent=1))
