@@ -7,12 +7,12 @@ filtering of the minified scratch map. Every pixel is judged through the mean of
 tiles the image (``tolerance.regions``): a far field reproduces the footprint average in
 expectation, not the pixel pattern of the texels under each footprint.
 
-The cases live in ``conformance/cases/distance/``, outside the folder ``burnish conform`` reads,
-because no renderer claims the level yet: the reference viewer's far field (issue 15 item 2)
-passes the studio case but not the punctual one (conformance/tests/test_conform_distance.py
-records it with a strict expected failure). Their references are stored with the others in conformance/references.
-When the viewer passes them they move up into conformance/cases/ and ``distance`` joins the
-manifest's levels.
+The cases live in ``conformance/cases/distance/``, outside the folder ``burnish conform`` reads:
+``distance`` is a proposed level, not yet one of the manifest's. The reference viewer's far field
+(spec §4.10, the line and halo of eq. (F14)) passes both (conformance/tests/test_conform_distance.py);
+moving them up into conformance/cases/, with ``distance`` among the manifest's levels and the
+claims of ``burnish conform check``, is the next step. Their references are stored with the others
+in conformance/references.
 
 Regenerate their references (minutes of the CPU reference renderer each)::
 

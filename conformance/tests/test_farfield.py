@@ -316,8 +316,10 @@ def test_two_part_far_field_against_the_exact_expectation_over_a_half_flat_footp
     0.14), correlated), a lobe narrower than the spread (the ladder's e = (1000, 200)). The exact
     expectation is w·D(h) + (1 − w)·E_rest (the latter by substitution, as the bound above; the same
     to 4 digits at nq = 160). The two-part far field must stay within the rest's own Gaussian-lobe
-    error (relative L1 ≤ 0.2, measured 0.104 AS, 0.105 Ward with the two lines of eq. (F14); 0.119,
-    0.121 with one widened rest lobe), at most a third of the error of the single widened lobe
+    error (relative L1 ≤ 0.2, measured 0.177 AS, 0.171 Ward with the line and halo of eq. (F14),
+    0.119, 0.121 with one widened rest lobe, 0.104, 0.105 with an earlier eq. (F14)'s two lines: this
+    rest is Gaussian, which one lobe models and the halo, a shape for real scratch maps, does not),
+    at most a third of the error of the single widened lobe
     fitted to all points' moments (measured 0.72 AS, 0.67 Ward: it spreads the flat half's bright
     core over the scratches' width), and hold the core's peak within 5 % (measured +0.5 %; the
     single lobe: −80 %)."""
