@@ -625,7 +625,8 @@ def _floats(text: str) -> list[float]:
     return values
 
 
-def _halos(text: str) -> list[tuple[float, float]]:
+def parse_halos(text: str) -> list[tuple[float, float]]:
+    """``W:B,…`` (an argparse type): the (w, β) of eq. (F14), 0 < w < 1 and 0 ≤ β ≤ 1."""
     try:
         values = [tuple(float(v) for v in x.split(":")) for x in text.split(",") if x.strip()]
     except ValueError as error:
@@ -677,7 +678,7 @@ def main(argv=None) -> int:
                              "fewer lights")
     parser.add_argument("--rays", type=int, default=None, metavar="N",
                         help="N × N rays per pixel (default: the study's, 2·max(8, texels per pixel))")
-    parser.add_argument("--halo", type=_halos, default=[(HALO_WEIGHT, 0.0), (HALO_WEIGHT, LINE_NARROWING)],
+    parser.add_argument("--halo", type=parse_halos, default=[(HALO_WEIGHT, 0.0), (HALO_WEIGHT, LINE_NARROWING)],
                         metavar="W:B,…",
                         help="the far field's line and halo, weight W and narrowing B of eq. (F14) (B = 0: one rest "
                              f"lobe; default {HALO_WEIGHT:g}:0,{HALO_WEIGHT:g}:{LINE_NARROWING:g}, the model's last; "

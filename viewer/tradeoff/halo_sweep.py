@@ -171,21 +171,13 @@ def format_report(ladder, cases) -> str:
     return "\n".join(lines)
 
 
-def _halos(text: str) -> list[tuple[float, float]]:
-    try:
-        values = [tuple(float(v) for v in x.split(":")) for x in text.split(",") if x.strip()]
-    except ValueError as error:
-        raise argparse.ArgumentTypeError(f"not a comma-separated list of W:B: {text!r}") from error
-    if not values or any(len(v) != 2 or not 0.0 < v[0] < 1.0 or not 0.0 <= v[1] <= 1.0 for v in values):
-        raise argparse.ArgumentTypeError(f"halos are W:B with 0 < W < 1 and 0 ≤ B ≤ 1, got {text!r}")
-    return values
-
-
 def main(argv=None) -> int:
+    from .footprint_models import parse_halos
+
     parser = argparse.ArgumentParser(prog="python -m burnish.viewer.tradeoff.halo_sweep",
                                      description=__doc__.split("\n\n")[0], epilog=EPILOG,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--halo", type=_halos, default=None, metavar="W:B,…",
+    parser.add_argument("--halo", type=parse_halos, default=None, metavar="W:B,…",
                         help="the (w, β) to render (default: one rest lobe, 0.07:0.6, the model's, 0.1:0.7)")
     parser.add_argument("--scenes", default="punctual,studio", metavar="A,B",
                         help="ladder scenes (punctual, studio; default both)")
