@@ -25,7 +25,7 @@ from burnish.scene.model import (REPEAT, Environment, Light, Material,
 
 from .camera import View
 from .environment import GpuEnvironment
-from .gpu_data import (GL_LINEAR, GL_LINEAR_MIPMAP_LINEAR, GL_MIPMAP_FILTERS, GL_NEAREST, MAX_LIGHTS,
+from .gpu_data import (GL_LINEAR, GL_LINEAR_MIPMAP_LINEAR, GL_NEAREST, MAX_LIGHTS,
                        VERTEX_ATTRIBUTES, VERTEX_FORMAT, light_uniforms, mat4_bytes, mirror_axes, texture_payload,
                        uv_transform, vertex_data)
 from .programs import (MAX_FARFIELD_TAPS, SCRATCH_FILTERS, TECHNIQUES, ProgramCache, ShadingOptions,
