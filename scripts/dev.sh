@@ -111,13 +111,14 @@ case "${1:-}" in
     # The main job on the bundled samples: validate every asset (glTF and the USD twins),
     # render every sample view with the paper's naive baseline next to the spec's MDF
     # deformation, and run the conformance suite on the reference viewer by the implementer's
-    # route (render, then check). The viewer claims every level (punctual, environment, USD) and
-    # the demo fails if it misses one; the report is out/conformance/index.html.
+    # route (render, then check). The viewer claims every level (punctual, environment, USD, and
+    # distance: minified scratch maps against footprint averages) and the demo fails if it misses
+    # one; the report is out/conformance/index.html.
     "$VENV/bin/burnish" validate samples/*.gltf samples/*.glb samples/usd/*.usdc
     "$VENV/bin/burnish" samples render --out out/gallery
     "$VENV/bin/burnish" conform render -o out/conformance/renders
     "$VENV/bin/burnish" conform check out/conformance/renders --level punctual --level environment \
-        --level usd --report out/conformance
+        --level usd --level distance --report out/conformance
     ;;
   test)
     setup

@@ -22,7 +22,8 @@ examples:
 
 Cases are conformance/cases/*.json, references conformance/references/; the contract (camera,
 pixel grid, environment mapping, texture filtering, output) is conformance/README.md and spec
-§6.4. Levels: punctual, environment, usd (a claim judges the cases whose levels it includes).
+§6.4. Levels: punctual, environment, usd, distance (a claim judges the cases whose levels it
+includes; distance: minified scratch maps against footprint averages, spec §6.7).
 Exit status: 0 when every judged case passes, 1 when one fails, 2 on bad input.
 """
 

@@ -7,12 +7,12 @@ filtering of the minified scratch map. Every pixel is judged through the mean of
 tiles the image (``tolerance.regions``): a far field reproduces the footprint average in
 expectation, not the pixel pattern of the texels under each footprint.
 
-The cases live in ``conformance/cases/distance/``, outside the folder ``burnish conform`` reads:
-``distance`` is a proposed level, not yet one of the manifest's. The reference viewer's far field
-(spec §4.10, the line and halo of eq. (F14)) passes both (conformance/tests/test_conform_distance.py);
-moving them up into conformance/cases/, with ``distance`` among the manifest's levels and the
-claims of ``burnish conform check``, is the next step. Their references are stored with the others
-in conformance/references.
+They are cases of ``conformance/cases/`` like the others and count toward the level ``distance``
+besides their lighting's (conformance/runner/manifest.py): ``burnish conform check --level
+distance`` judges them, the default claim does not. Mipmapped Δ fails both; the reference viewer's
+far field (spec §4.10, the line and halo of eq. (F14)) passes both
+(conformance/tests/test_conform_distance.py). Their references are stored with the others in
+conformance/references.
 
 Regenerate their references (minutes of the CPU reference renderer each)::
 
@@ -23,14 +23,17 @@ from __future__ import annotations
 
 import sys
 
-from .cases import CASES_DIR, load_cases
+from .cases import load_cases
 
-DISTANCE_DIR = CASES_DIR / "distance"
+
+def is_distance_case(case) -> bool:
+    """Whether ``case`` is judged against a footprint average (it carries ``footprint``)."""
+    return "footprint" in case.data
 
 
 def load_distance_cases(pattern: str | None = None):
     """The cases at a distance (sorted by id)."""
-    return load_cases(pattern, folder=DISTANCE_DIR, twins=False)
+    return [c for c in load_cases(pattern, twins=False) if is_distance_case(c)]
 
 
 def main(argv=None) -> int:

@@ -7,7 +7,8 @@ name it. The contract each key stands for is spec §6.4–§6.5.
 Feature levels (:data:`LEVELS`): a glTF case under punctual lights only counts toward
 ``punctual``; a glTF case with an environment toward ``environment``; the USD twin of a case
 (``ID.usd``: the sample's USD stage, judged by the glTF original's reference) toward ``usd`` and
-its original's level. An engine claims a set of levels and must pass every case whose levels
+its original's level; a case at a distance (it carries ``footprint``, spec §6.7) toward ``distance``
+as well as its lighting's. An engine claims a set of levels and must pass every case whose levels
 all lie in that set (``burnish conform check --level ...``).
 """
 
@@ -26,13 +27,16 @@ from .viewer import DEFAULT_SAMPLES
 FORMAT = "burnish-conformance-manifest"
 VERSION = 1
 #: Feature levels an engine may claim, in the order the README's table lists them.
-LEVELS = ("punctual", "environment", "usd")
+LEVELS = ("punctual", "environment", "usd", "distance")
 #: The claim ``conform check`` judges when none is given: every glTF case.
 DEFAULT_CLAIM = ("punctual", "environment")
 #: The environment mapping every case uses (formula in conformance/README.md and spec §6.4).
 ENVIRONMENT_CONVENTION = "burnish-latlong"
 #: §6.5: bilinear filtering of the base level, the sampler's wrap modes, no mipmaps.
 TEXTURE_FILTERING = "bilinear-base-level"
+#: §6.7: at a distance the renderer filters the minified scratch map its own way (the base level
+#: elsewhere, as §6.5).
+FOOTPRINT_FILTERING = "own-minification"
 SUBPIXEL_POSITIONS = "stratum-centres"
 
 
@@ -41,6 +45,8 @@ def case_levels(case) -> list[str]:
     levels = ["environment" if case.monte_carlo else "punctual"]
     if case.original is not None:
         levels.insert(0, "usd")
+    if "footprint" in case.data:
+        levels.append("distance")
     return levels
 
 
@@ -120,7 +126,8 @@ def case_entry(case) -> dict:
         environment = {"file": env["file"], "convention": ENVIRONMENT_CONVENTION,
                        "rotationDegrees": float(env["rotationDegrees"]), "intensity": float(env["intensity"])}
     reference = case.reference_case
-    return {
+    footprint = case.data.get("footprint")
+    entry = {
         "id": case.id,
         "description": case.data["description"],
         "asset": case.data["asset"],
@@ -135,13 +142,19 @@ def case_entry(case) -> dict:
         "shadows": False,
         "environment": environment,
         "background": "environment" if env is not None else [0.0, 0.0, 0.0],
-        "textureFiltering": TEXTURE_FILTERING,
+        "textureFiltering": FOOTPRINT_FILTERING if footprint else TEXTURE_FILTERING,
         "technique": case.data["technique"],
         "output": {"file": f"{case.id}.exr", "encoding": "linear-radiance", "channels": "RGB",
                    "alpha": "ignored"},
         "reference": f"conformance/references/{reference.id}.exr",
         "viewerSamples": int(case.data.get("viewer", {}).get("samples", DEFAULT_SAMPLES)),
     }
+    if footprint:
+        # What the reference averages and how the image is judged (spec §6.7), so that an engine
+        # need not read the case file.
+        entry["footprint"] = {"referenceSupersample": int(footprint["referenceSupersample"]),
+                              "judgedBy": "box means", "boxes": [r["box"] for r in case.tolerance.get("regions", [])]}
+    return entry
 
 
 def manifest(cases) -> dict:

@@ -25,15 +25,20 @@ def sample_counts(metadata: dict, pixels: int) -> tuple[float, float]:
 
 def noise_table(pattern=None):
     """[(case id, spp, mean spp, share refined, p50, p90, p99, share ≤ ¼)] for the environment
-    cases matching ``pattern``."""
+    cases matching ``pattern`` (not those at a distance, judged by box means)."""
     from .budget import noise_share
     from .cases import load_cases
     from .compare import EDGE, INTERIOR
     from .references import load_reference
 
+    from .distance import is_distance_case
+
     rows = []
     for case in load_cases(pattern, twins=False):
-        if not case.monte_carlo:
+        # A case at a distance is judged by the means of 16 × 16-pixel boxes, not pixel by pixel: its
+        # reference noise there is about a sixteenth of a pixel's, and a pixel's σ_ref / budget says
+        # nothing of it (conformance/tests/test_conform_distance.py judges those cases).
+        if not case.monte_carlo or is_distance_case(case):
             continue
         ref = load_reference(case)
         q = noise_share(ref.radiance, ref.variance, case.tolerance, ref.coverage == EDGE).max(axis=-1)

@@ -86,12 +86,25 @@ def test_manifest_resolves_every_value(capsys):
         assert eye == pytest.approx(cam["eye"]) and [e - b for e, b in zip(eye, back)] == pytest.approx(cam["target"])
         assert [row[1] for row in matrix[:3]] == pytest.approx(cam["up"])
         assert cam["aspect"] == pytest.approx(case["size"][0] / case["size"][1])
+        lighting = [level for level in case["levels"] if level not in ("usd", "distance")]
         if case["environment"] is None:
-            assert case["background"] == [0.0, 0.0, 0.0] and case["levels"][-1] == "punctual"
+            assert case["background"] == [0.0, 0.0, 0.0] and lighting == ["punctual"]
         else:
             assert case["background"] == "environment" and case["environment"]["convention"] == "burnish-latlong"
-            assert (ROOT / case["environment"]["file"]).is_file()
-        assert case["textureFiltering"] == "bilinear-base-level" and case["output"]["encoding"] == "linear-radiance"
+            assert lighting == ["environment"] and (ROOT / case["environment"]["file"]).is_file()
+        assert case["output"]["encoding"] == "linear-radiance"
+        if "distance" in case["levels"]:   # spec §6.7: the engine's own filtering, judged by box means
+            assert case["textureFiltering"] == "own-minification" and case["supersample"] == 1
+            footprint = case["footprint"]
+            assert footprint["referenceSupersample"] >= 16 and footprint["judgedBy"] == "box means"
+            cover = [[0] * case["size"][0] for _ in range(case["size"][1])]
+            for x0, y0, x1, y1 in footprint["boxes"]:
+                for y in range(y0, y1):
+                    for x in range(x0, x1):
+                        cover[y][x] += 1
+            assert all(v == 1 for row in cover for v in row), case["id"]
+        else:
+            assert case["textureFiltering"] == "bilinear-base-level" and "footprint" not in case
 
 
 def test_manifest_camera_is_the_reference_renderers_camera(capsys):

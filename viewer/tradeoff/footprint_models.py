@@ -39,7 +39,7 @@ scores the partitions.
 
 Per level (2^level texels per pixel) it prints mean FLIP and relative L1 of each model against
 the ground truth and their shares of mean Δ's. ``--distance`` judges the punctual case at a
-distance (conformance/cases/distance/minification-16to1-punctual.json: its camera, size and ray
+distance (conformance/cases/minification-16to1-punctual.json: its camera, size and ray
 count) through its 16 × 16 box means, against the case's budget. Records are cached in
 ``--out`` (keyed by the reference code's hash and the asset's bytes): a second run with other
 models renders nothing.

@@ -4,7 +4,7 @@
 ``burnish bench tradeoff --minification``: the same cameras, 48² images and cached ground truths) with
 the far field at each (w, β), one moment lookup and 2 × 2 (eq. (F10)), and prints each error as a
 share of mipmapped Δ's at 8, 16 and 32 : 1, with the issue's bar (a third) marked; then it judges the
-two cases at a distance (``conformance/cases/distance``) with each (w, β), by their box means and
+two cases at a distance (the conformance level ``distance``) with each (w, β), by their box means and
 budgets. Each (w, β) is a copy of ``viewer/shaders`` with ``HALO_WEIGHT`` and ``LINE_NARROWING``
 replaced (as ``farfield_bench --parts`` and the conformance mutants patch theirs); the viewer's own
 files are not touched. The ground truths come from ``--out``/references, where the minification study
