@@ -1,5 +1,6 @@
 """``burnish bench envcases``: the viewer's default environment setting on every environment case
-of the conformance suite, against a converged CPU reference, with its frame time.
+of the conformance suite (not those at a distance), against a converged CPU reference, with its
+frame time.
 
 Each case is rendered at half its size (a quarter of the pixels, ≤ 2 × 2 rays: a converged
 float64 reference of every case at full size takes hours on 2 vCPUs) by the CPU reference
@@ -56,11 +57,14 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from burnish.conformance.runner.cases import load_cases
+    from burnish.conformance.runner.distance import is_distance_case
 
     from ..camera import choose_view
     from ..renderer import Renderer, RenderSettings, headless_context
 
-    cases = [c for c in load_cases(args.cases, twins=False) if c.monte_carlo]
+    # Not the cases at a distance: their footprint average needs 16 × 16 rays a pixel, and what they
+    # measure is the minified scratch map (burnish bench tradeoff --minification), not this setting.
+    cases = [c for c in load_cases(args.cases, twins=False) if c.monte_carlo and not is_distance_case(c)]
     if not cases:
         raise UsageError(f"--cases {args.cases!r}: no environment case matches")
     ctx = headless_context()
