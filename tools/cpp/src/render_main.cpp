@@ -23,6 +23,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 
 namespace fs = std::filesystem;
@@ -42,7 +43,9 @@ constexpr double kDegreesToRadians = 3.141592653589793 / 180.0;
 constexpr int kDefaultEnvSamples = 256;
 
 const char* kUsage =
-    "usage: burnish-cpp-render MANIFEST OUTDIR [--cases GLOB] [--level LEVEL] [--threads N] [--env-samples K]\n"
+    "usage: burnish-cpp-render MANIFEST OUTDIR [--cases GLOB] [--level LEVEL]... [--threads N] [--env-samples K]\n"
+    "  --level, repeatable, is a claim: a case is rendered when every one of its levels is claimed\n"
+    "  (conformance/README.md), e.g. --level punctual leaves out [\"punctual\", \"distance\"]\n"
     "  cases whose asset is not glTF (.gltf, .glb; the usd level) are skipped: this renderer reads glTF\n"
     "  burnish conform list --json > manifest.json\n"
     "  burnish-cpp-render manifest.json out/cpp --cases 'fig*'\n"
@@ -104,7 +107,8 @@ bool writeExr(const std::string& path, const std::vector<float>& rgb, int width,
 
 int main(int argc, char** argv)
 {
-    std::string manifestPath, outDir, glob = "*", level;
+    std::string manifestPath, outDir, glob = "*";
+    std::set<std::string> claim;
     int threads = 0, envSamplesOverride = 0;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
@@ -115,7 +119,7 @@ int main(int argc, char** argv)
         if ((a == "--cases" || a == "--level" || a == "--threads" || a == "--env-samples") && i + 1 < argc) {
             std::string v = argv[++i];
             if (a == "--cases") glob = v;
-            else if (a == "--level") level = v;
+            else if (a == "--level") claim.insert(v);
             else if (a == "--threads") threads = std::stoi(v);
             else envSamplesOverride = std::stoi(v);
         } else if (manifestPath.empty()) {
@@ -153,10 +157,12 @@ int main(int argc, char** argv)
     for (const json& c : manifest.at("cases")) {
         std::string id = c.at("id").get<std::string>();
         if (fnmatch(glob.c_str(), id.c_str(), 0) != 0) continue;
-        if (!level.empty()) {
-            bool in = false;
-            for (const json& l : c.value("levels", json::array())) in = in || l == level;
-            if (!in) continue;
+        if (!claim.empty()) {
+            // The contract's claim (conformance/README.md, Feature levels): every level of the case
+            // claimed, as `burnish conform check --level ...` judges.
+            bool judged = true;
+            for (const json& l : c.value("levels", json::array())) judged = judged && claim.count(l.get<std::string>()) > 0;
+            if (!judged) continue;
         }
         std::string asset = c.at("asset").get<std::string>();
         auto endsWith = [&](const char* suffix) {
