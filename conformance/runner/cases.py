@@ -57,6 +57,12 @@ class Case:
         return self.data["environment"] is not None
 
     @property
+    def at_distance(self) -> bool:
+        """True for a case at a distance (spec §6.7): it carries ``footprint`` and is judged against
+        the pixel-footprint average, through box means, with the renderer's own minification."""
+        return "footprint" in self.data
+
+    @property
     def tolerance(self) -> dict:
         return self.data["tolerance"]
 
@@ -85,7 +91,7 @@ class Case:
 
         keys = ("asset", "camera", "size", "supersample", "environment", "lights", "technique", "reference")
         parameters = {k: self.data[k] for k in keys}
-        if "footprint" in self.data:   # only cases at a distance have it: the other digests stay as they were
+        if self.at_distance:   # only cases at a distance have a footprint: the other digests stay as they were
             parameters["footprint"] = self.data["footprint"]["referenceSupersample"]
         text = json.dumps(parameters, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()

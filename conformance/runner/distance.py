@@ -26,14 +26,9 @@ import sys
 from .cases import load_cases
 
 
-def is_distance_case(case) -> bool:
-    """Whether ``case`` is judged against a footprint average (it carries ``footprint``)."""
-    return "footprint" in case.data
-
-
 def load_distance_cases(pattern: str | None = None):
     """The cases at a distance (sorted by id)."""
-    return [c for c in load_cases(pattern, twins=False) if is_distance_case(c)]
+    return [c for c in load_cases(pattern, twins=False) if c.at_distance]
 
 
 def main(argv=None) -> int:

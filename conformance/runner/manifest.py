@@ -45,7 +45,7 @@ def case_levels(case) -> list[str]:
     levels = ["environment" if case.monte_carlo else "punctual"]
     if case.original is not None:
         levels.insert(0, "usd")
-    if "footprint" in case.data:
+    if case.at_distance:
         levels.append("distance")
     return levels
 

@@ -31,14 +31,12 @@ def noise_table(pattern=None):
     from .compare import EDGE, INTERIOR
     from .references import load_reference
 
-    from .distance import is_distance_case
-
     rows = []
     for case in load_cases(pattern, twins=False):
         # A case at a distance is judged by the means of 16 × 16-pixel boxes, not pixel by pixel: its
         # reference noise there is about a sixteenth of a pixel's, and a pixel's σ_ref / budget says
         # nothing of it (conformance/tests/test_conform_distance.py judges those cases).
-        if not case.monte_carlo or is_distance_case(case):
+        if not case.monte_carlo or case.at_distance:
             continue
         ref = load_reference(case)
         q = noise_share(ref.radiance, ref.variance, case.tolerance, ref.coverage == EDGE).max(axis=-1)

@@ -62,7 +62,7 @@ def render_case(case, programs=None, scene_hook=None, technique=None, texture_fi
                               samples=samples or case.data.get("viewer", {}).get("samples", DEFAULT_SAMPLES),
                               supersample=case.data["supersample"],
                               # at a distance (spec §6.7) the viewer filters the minified scratch map its own way
-                              conformance_sampling=not trilinear and "footprint" not in case.data,
+                              conformance_sampling=not trilinear and not case.at_distance,
                               use_environment=scene.environment is not None)
     ctx = headless_context()
     renderer = Renderer(ctx, scene, programs=programs)

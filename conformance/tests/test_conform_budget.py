@@ -6,7 +6,6 @@ import pytest
 
 from burnish.conformance.runner.budget import allowance, linear_terms
 from burnish.conformance.runner.cases import load_cases
-from burnish.conformance.runner.distance import is_distance_case
 from burnish.conformance.runner.compare import compare
 from burnish.conformance.runner.diagnose import diagnose
 from burnish.conformance.runner.references import load_reference
@@ -70,7 +69,7 @@ def test_rendering_diagnosis_names_no_fault_that_cannot_change_the_case():
 
 #: The cases §6.5 holds to the base level: the cases at a distance (spec §6.7) are judged against a
 #: footprint average instead, which mipmapped Δ fails by design (test_conform_distance holds that).
-PUNCTUAL = [c for c in load_cases(twins=False) if not c.monte_carlo and not is_distance_case(c)]
+PUNCTUAL = [c for c in load_cases(twins=False) if not c.monte_carlo and not c.at_distance]
 
 
 def test_trilinear_mipmapping_passes_or_is_named(tmp_path, capsys):
@@ -92,7 +91,7 @@ def test_trilinear_mipmapping_passes_or_is_named(tmp_path, capsys):
     assert not unnamed, f"failed without naming mipmapping: {unnamed}"
 
 
-ENVIRONMENT = [c for c in load_cases(twins=False) if c.monte_carlo and not is_distance_case(c)]
+ENVIRONMENT = [c for c in load_cases(twins=False) if c.monte_carlo and not c.at_distance]
 #: Environment cases the check below cannot judge at DIAGNOSIS_SAMPLES: the viewer itself, with
 #: bilinear base-level sampling, fails them at 64 samples (interior 3.0 % and 0.60 %; at their own
 #: 256 it passes them, 0.18 % and 0.06 %). At 256, trilinear fails them (1.83 %, 0.97 %) and

@@ -57,14 +57,13 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from burnish.conformance.runner.cases import load_cases
-    from burnish.conformance.runner.distance import is_distance_case
 
     from ..camera import choose_view
     from ..renderer import Renderer, RenderSettings, headless_context
 
     # Not the cases at a distance: their footprint average needs 16 × 16 rays a pixel, and what they
     # measure is the minified scratch map (burnish bench tradeoff --minification), not this setting.
-    cases = [c for c in load_cases(args.cases, twins=False) if c.monte_carlo and not is_distance_case(c)]
+    cases = [c for c in load_cases(args.cases, twins=False) if c.monte_carlo and not c.at_distance]
     if not cases:
         raise UsageError(f"--cases {args.cases!r}: no environment case matches")
     ctx = headless_context()

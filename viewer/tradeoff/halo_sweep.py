@@ -111,33 +111,24 @@ def sweep_ladder(halos, out: Path, quick: bool = False, scenes=("punctual", "stu
 
 def sweep_distance_cases(halos) -> list[dict]:
     """Each case at a distance with each (w, β): passed, the box means outside their budget, and the range
-    of the box means' relative error (the route's own compare, as conformance/tests/test_conform_distance)."""
+    of the box means' relative error (rendered by the route's own render_case, judged by its compare, as
+    conformance/tests/test_conform_distance)."""
     from burnish.conformance.runner.compare import compare
     from burnish.conformance.runner.distance import load_distance_cases
     from burnish.conformance.runner.references import load_reference
-    from burnish.viewer.camera import choose_view
+    from burnish.conformance.runner.viewer import render_case
     from burnish.viewer.programs import ProgramCache
-    from burnish.viewer.renderer import Renderer, RenderSettings, headless_context
+    from burnish.viewer.renderer import headless_context
 
     ctx = headless_context()
     results = []
     with tempfile.TemporaryDirectory() as tmp:
         copies = {shape: shader_copy(Path(tmp) / str(k), *shape) for k, shape in enumerate(halos)}
         for case in load_distance_cases():
-            scene = case.scene()
-            width, height = case.size
             ref = load_reference(case)
-            settings = RenderSettings(width, height, supersample=case.data["supersample"], scratch_filter="farfield",
-                                      samples=case.data.get("viewer", {}).get("samples", 256),
-                                      use_environment=scene.environment is not None)
             row = {"case": case.id, "halos": {}}
             for shape, folder in copies.items():
-                renderer = Renderer(ctx, scene, programs=ProgramCache(ctx, search_dirs=(folder,)))
-                try:
-                    image = renderer.render(choose_view(scene, width / height, case.data["camera"]),
-                                            settings)[..., :3].copy()
-                finally:
-                    renderer.release()
+                image = render_case(case, programs=ProgramCache(ctx, search_dirs=(folder,)))
                 judged = compare(case.id, ref.radiance, image, ref.coverage, case.tolerance, ref.variance,
                                  with_flip=False, candidate_variance=ref.candidate_variance(case.tolerance))
                 errors, outside = [], 0
